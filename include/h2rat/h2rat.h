@@ -1,0 +1,200 @@
+// h2rat: human-to-robot attention transfer (H2R-AT) inference.
+//
+// A person watching a robot says a short reminder ("your fingers won't close around that cup"); h2rat turns
+// the reminder and the robot's camera frame into what is wrong (one of four abnormal-execution types), where
+// (an attention map over the 14x14 regions of the 448x448 frame) and which correction to make.
+//
+// Design (the Model/Data split of Pinocchio, the update loop of Ruckig):
+//   - a Model is immutable, loaded once, shared by any number of threads (std::shared_ptr<const Model>);
+//   - a Workspace holds every buffer one thread needs; after it is constructed, encode() and assess() allocate
+//     nothing, take no lock and never throw: they report problems through a Status;
+//   - an EncodedFrame holds everything that depends only on the frame (V and each attention layer's W_I V), so
+//     a new reminder on the same frame costs only the LSTM and the cheap half of attention.
+// The frame features (VGG16 pool5, 14x14x512, region-major) come from a FrameEncoder (h2rat/vision.h) or from
+// any other source that produced the features the model was trained on.
+//
+// Usage:
+//
+//   #include <h2rat/h2rat.h>
+//   #include <h2rat/vision.h>
+//
+//   std::shared_ptr<const h2rat::Model> model;
+//   h2rat::Status st = h2rat::Model::load("models/h2rat-jaco.safetensors", model);
+//   if (!st) { std::fprintf(stderr, "%s\n", st.message()); return 1; }
+//
+//   std::unique_ptr<h2rat::FrameEncoder> encoder;                   // VGG16 trunk, once per process
+//   st = h2rat::FrameEncoder::open(h2rat::EncoderOptions{}, encoder);
+//   if (st) st = h2rat::check_trunk(*model, *encoder, /*allow_mismatch=*/false);
+//   if (!st) { std::fprintf(stderr, "%s\n", st.message()); return 1; }
+//
+//   h2rat::Workspace ws(model);                                      // one per thread
+//   h2rat::EncodedFrame frame(model);
+//   std::vector<float> features(h2rat::kFeatureCount);
+//   cv::Mat image = cv::imread("frame.png");
+//   st = encoder->encode(image, features.data());                    // ~0.05-1.5 s, depends on the backend
+//   if (st) st = ws.encode(features.data(), features.size(), frame); // V and W_I V, once per frame
+//
+//   h2rat::Assessment a;
+//   st = ws.assess(frame, "your fingers won't close around that cup", a);  // microseconds
+//   if (st) std::printf("%s (%.2f), focus row %d col %d\n", h2rat::type_name(a.type),
+//                       a.probabilities[static_cast<int>(a.type)], a.focus[0].row, a.focus[0].col);
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "h2rat/status.h"
+
+namespace h2rat {
+
+// ---- fixed geometry of the H2R-AT model -------------------------------------------------------------------
+constexpr int kFrameSize = 448;        // frames are resized to 448x448 before the trunk
+constexpr int kGridSize = 14;          // pool5 is 14x14
+constexpr int kNumRegions = 196;       // region i = row * 14 + col, each 32x32 pixels of the 448x448 frame
+constexpr int kRegionPixels = 32;
+constexpr int kFeatureChannels = 512;  // VGG16 pool5 channels
+constexpr int kFeatureCount = kNumRegions * kFeatureChannels;  // features are region-major: [region][channel]
+constexpr int kNumTypes = 4;
+constexpr int kMaxTokens = 32;         // longer reminders keep their first 32 tokens and report truncated
+constexpr int kMaxTokenBytes = 31;     // a longer word is cut (and is unknown to any sane vocabulary)
+constexpr int kMaxFocus = 5;           // top regions reported in an Assessment
+
+enum class AbnormalType : std::uint8_t {
+  wrong_action = 0,
+  wrong_pose = 1,
+  wrong_region = 2,
+  wrong_spatial_relation = 3,
+};
+// "wrong_action", ...; "unknown" for a value out of range.
+const char* type_name(AbnormalType type) noexcept;
+// Parses a name produced by type_name(); returns false for anything else.
+bool parse_type(std::string_view name, AbnormalType& out) noexcept;
+
+// Sizes read from the model file.
+struct ModelDims {
+  int vocab_size = 0;
+  int embed_dim = 0;      // word embedding width
+  int hidden_dim = 0;     // d: LSTM hidden size = width of V and of u
+  int attention_dim = 0;  // k: width of the attention hidden layer h
+  int num_layers = 2;     // stacked attention layers
+};
+
+class Model {
+ public:
+  // Loads a model in h2rat's safetensors format (docs/model-format.md). Never throws; on any defect of the
+  // file (truncated, bad offsets, wrong shapes, NaN weights, bad metadata...) returns a Status saying which.
+  static Status load(const std::string& path, std::shared_ptr<const Model>& out) noexcept;
+  static Status load_from_memory(const void* data, std::size_t size, std::shared_ptr<const Model>& out) noexcept;
+
+  const ModelDims& dims() const noexcept;
+  // SHA-256 (lower-case hex) of the VGG16 trunk file the head was trained on.
+  const std::string& trunk_sha256() const noexcept;
+  // Border ring (in regions) suppressed by default; 0 = off.
+  int default_border() const noexcept;
+  // Index of a lower-case token in the vocabulary, or the index of <unk>.
+  int token_id(std::string_view token) const noexcept;
+  const std::vector<std::string>& vocabulary() const noexcept;
+  // Free-form metadata from the file (training details, model card link...), "" when absent.
+  std::string metadata(std::string_view key) const;
+  // Names of the corrections in the model's correction table (may be empty).
+  const std::vector<std::string>& corrections() const noexcept;
+
+  struct Impl;
+  const Impl& impl() const noexcept { return *impl_; }
+  ~Model();
+
+ private:
+  Model();
+  std::unique_ptr<Impl> impl_;
+};
+
+// Everything that depends only on the frame: V = tanh(W_i F + b_i) and W_I^l V for each attention layer, plus
+// the optional per-region entity labels used to name the attended thing. Allocated once for a model.
+class EncodedFrame {
+ public:
+  explicit EncodedFrame(std::shared_ptr<const Model> model);
+  ~EncodedFrame();
+  EncodedFrame(EncodedFrame&&) noexcept;
+  EncodedFrame& operator=(EncodedFrame&&) noexcept;
+  bool valid() const noexcept;  // true after a successful Workspace::encode
+
+  // Optional: which scene entity class (index into the model's entity list, -1 = none) covers each region
+  // most; lets assess() name the attended thing and pick a correction. Cleared by encode().
+  std::array<std::int16_t, kNumRegions> region_entity{};
+
+  struct Data;
+  Data& data() noexcept { return *data_; }
+  const Data& data() const noexcept { return *data_; }
+
+ private:
+  std::unique_ptr<Data> data_;
+};
+
+struct Token {
+  char text[kMaxTokenBytes + 1] = {};  // NUL-terminated, after normalisation
+  std::int32_t id = 0;                 // vocabulary index
+  bool unknown = false;                // id is <unk>
+};
+
+struct FocusRegion {
+  int row = 0, col = 0;
+  float weight = 0.f;                  // layer-2 attention of the region
+  std::array<int, 4> box{};            // x0, y0, x1, y1 in the 448x448 frame (x1, y1 exclusive)
+};
+
+// The answer to one reminder on one frame. Self-contained and copyable: it owns no heap memory.
+struct Assessment {
+  AbnormalType type = AbnormalType::wrong_action;
+  std::array<float, kNumTypes> probabilities{};     // indexed by AbnormalType
+  std::array<float, kNumRegions> attention_layer1{};
+  std::array<float, kNumRegions> attention{};       // layer 2 (after the border filter, if on)
+  std::array<FocusRegion, kMaxFocus> focus{};       // highest layer-2 attention first
+  int focus_count = 0;
+  std::array<Token, kMaxTokens> tokens{};
+  int token_count = 0;
+  int unknown_count = 0;
+  bool truncated = false;                            // the reminder had more than kMaxTokens tokens
+  int border = 0;                                    // border ring actually applied
+  // Failure avoidance: argmax P(correction | type, attended thing); -1 when the model has no table or the
+  // frame has no entity labels.
+  int attended_entity = -1;
+  int correction = -1;
+  float correction_probability = 0.f;
+};
+
+struct AssessOptions {
+  int border = -1;  // ring of edge regions to suppress; -1 = the model's default
+};
+
+// Per-thread buffers. Construct once per thread (this allocates); encode() and assess() then allocate nothing.
+class Workspace {
+ public:
+  explicit Workspace(std::shared_ptr<const Model> model);
+  ~Workspace();
+  Workspace(Workspace&&) noexcept;
+  Workspace& operator=(Workspace&&) noexcept;
+
+  const Model& model() const noexcept { return *model_; }
+
+  // features: kFeatureCount floats, region-major (14x14x512 as written by --dump-features).
+  Status encode(const float* features, std::size_t count, EncodedFrame& out) noexcept;
+  // Tokenises the reminder (any bytes: invalid UTF-8 is handled), runs the LSTM and both attention layers.
+  Status assess(const EncodedFrame& frame, std::string_view reminder, Assessment& out,
+                const AssessOptions& options = {}) noexcept;
+
+  struct Buffers;
+
+ private:
+  std::shared_ptr<const Model> model_;
+  std::unique_ptr<Buffers> buffers_;
+};
+
+// Library version, "MAJOR.MINOR.PATCH".
+const char* version() noexcept;
+
+}  // namespace h2rat

@@ -1,0 +1,58 @@
+// h2rat frame encoding: a camera frame (any cv::Mat) -> VGG16 pool5 features (14x14x512, region-major), the
+// input of Workspace::encode. The trunk is the ONNX file written by third_party_weights/get-vgg16-trunk.sh,
+// described by the manifest beside it (preprocessing, SHA-256). Two backends share this interface: OpenCV dnn
+// (the reference and fallback, always built) and oneDNN (fast, optional: H2RAT_WITH_ONEDNN).
+//
+// A FrameEncoder is not thread-safe: use one per thread (or a Monitor, h2rat/monitor.h). Weights are held once.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "h2rat/h2rat.h"
+
+namespace h2rat {
+
+enum class Backend { auto_select, opencv, onednn };
+enum class Precision { auto_select, fp32, bf16, int8 };
+const char* backend_name(Backend b) noexcept;      // "auto", "opencv", "onednn"
+const char* precision_name(Precision p) noexcept;  // "auto", "fp32", "bf16", "int8"
+bool parse_backend(const std::string& s, Backend& out) noexcept;
+bool parse_precision(const std::string& s, Precision& out) noexcept;
+
+struct EncoderOptions {
+  // The trunk ONNX; "" = the default search ($H2RAT_TRUNK, then third_party_weights/ next to the working
+  // directory, the source tree and the install prefix). The manifest is "<trunk>.manifest.json".
+  std::string trunk_path;
+  Backend backend = Backend::auto_select;
+  Precision precision = Precision::auto_select;
+  int threads = 0;  // 0 = all cores
+};
+
+// What an encoder actually runs, for reports and --json.
+struct EncoderInfo {
+  Backend backend = Backend::opencv;
+  Precision precision = Precision::fp32;
+  std::string isa;            // e.g. "avx512_core_amx", "avx2", "opencv-cpu"
+  std::string trunk_path;
+  std::string trunk_sha256;   // of the ONNX file, lower-case hex
+};
+
+class FrameEncoder {
+ public:
+  virtual ~FrameEncoder() = default;
+  static Status open(const EncoderOptions& options, std::unique_ptr<FrameEncoder>& out) noexcept;
+
+  // Any 8-bit BGR, grey or BGRA image (16-bit is scaled to 8-bit), any size: it is resized to 448x448 and
+  // preprocessed as the manifest says. Writes kFeatureCount floats, region-major.
+  virtual Status encode(const cv::Mat& image, float* features) noexcept = 0;
+  virtual const EncoderInfo& info() const noexcept = 0;
+};
+
+// Refuses (trunk_mismatch) an encoder whose trunk is not the one the model was trained on; with
+// allow_mismatch the check only prints a warning to stderr and returns ok.
+Status check_trunk(const Model& model, const FrameEncoder& encoder, bool allow_mismatch) noexcept;
+
+}  // namespace h2rat

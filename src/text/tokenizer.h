@@ -1,0 +1,21 @@
+// Reminder tokenizer: spoken-style English -> normalised lower-case words. The rules are specified in
+// docs/tokenizer.md and shared, as test vectors (tests/text/tokenizer_cases.tsv), with the Python
+// implementation in tools/h2rat_py/text.py that the trainer uses: both must give the same tokens.
+#pragma once
+
+#include <string_view>
+
+#include "h2rat/h2rat.h"
+
+namespace h2rat::text {
+
+struct TokenizeResult {
+  int count = 0;           // tokens written
+  bool truncated = false;  // more tokens than capacity
+};
+
+// Writes at most `capacity` tokens into out[] (Token::text only; ids are set by the vocabulary). Any bytes are
+// accepted: invalid UTF-8 never crashes. Allocates nothing.
+TokenizeResult tokenize(std::string_view reminder, Token* out, int capacity) noexcept;
+
+}  // namespace h2rat::text

@@ -1,0 +1,30 @@
+// The model's vocabulary: index 0 is <pad>, index 1 is <unk>; lookups allocate nothing.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "h2rat/status.h"
+
+namespace h2rat::text {
+
+constexpr int kPadId = 0;
+constexpr int kUnkId = 1;
+
+class Vocabulary {
+ public:
+  // Fails (bad_model) on duplicates, empty words, or a list that does not start with <pad>, <unk>.
+  Status assign(std::vector<std::string> words);
+  // Index of the word, or kUnkId. noexcept and allocation-free.
+  int id(std::string_view word) const noexcept;
+  int size() const noexcept { return static_cast<int>(words_.size()); }
+  const std::vector<std::string>& words() const noexcept { return words_; }
+
+ private:
+  std::vector<std::string> words_;
+  std::vector<std::int32_t> sorted_;  // indices of words_ in byte order, for binary search
+};
+
+}  // namespace h2rat::text

@@ -1,0 +1,31 @@
+# Tests, one folder per concern (tests/text, tests/core, tests/vision, tests/sim, ...). Every test carries a
+# label: unit, parity, sim or slow (ctest -L unit). Fixtures live beside the tests that read them.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# h2rat_add_gtest(NAME <target> SOURCES <files...> LABELS <labels...> [LIBS <libs...>])
+function(h2rat_add_gtest)
+  cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LABELS;LIBS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE h2rat GTest::gtest GTest::gtest_main ${T_LIBS})
+  target_include_directories(${T_NAME} PRIVATE ${H2RAT_SOURCE_DIR}/src)
+  target_compile_definitions(${T_NAME} PRIVATE H2RAT_SOURCE_DIR="${H2RAT_SOURCE_DIR}"
+                                               H2RAT_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  h2rat_target_defaults(${T_NAME})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
+                       DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
+endfunction()
+
+file(GLOB _h2rat_test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${_h2rat_test_dirs})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    get_filename_component(_name ${dir} NAME)
+    if(_name STREQUAL "sim" AND NOT H2RAT_BUILD_SIM)
+      continue()
+    endif()
+    add_subdirectory(${dir})
+  endif()
+endforeach()
