@@ -1,0 +1,8 @@
+if(NOT H2RAT_BUILD_SIM)
+  return()
+endif()
+file(GLOB H2RAT_SIM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(h2rat_sim ${H2RAT_SIM_APP_SOURCES})
+target_link_libraries(h2rat_sim PRIVATE h2rat_simulator CLI11::CLI11)
+h2rat_target_defaults(h2rat_sim)
+install(TARGETS h2rat_sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,21 @@
+# libh2rat_simulator: the robot world (JACO2 in Bullet, kitchen and factory scenes, OSMesa renderer).
+# The engine (libh2rat) never links this. Sources are picked up per concern folder:
+#   physics/  world, arm (URDF -> btMultiBody), motors, fingers and grasping, IK, planner   (arm owner)
+#   scene/    kitchen and factory scene descriptions, seeded layouts, bodies, nominal runs  (scene owner)
+#   render/   meshes (assimp), OSMesa off-screen renderer, camera, id buffer                 (render owner)
+#   cases/    the sixteen abnormal executions, reminder moment, attention truth, dataset    (later)
+find_package(Bullet REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(assimp REQUIRED)
+
+file(GLOB_RECURSE H2RAT_SIM_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cases/*.cpp)
+add_library(h2rat_simulator STATIC ${H2RAT_SIM_SOURCES})
+target_include_directories(h2rat_simulator PUBLIC ${H2RAT_SOURCE_DIR}/src ${BULLET_INCLUDE_DIRS})
+target_link_libraries(h2rat_simulator PUBLIC ${BULLET_LIBRARIES} PkgConfig::URDFDOM PkgConfig::OSMESA
+                      assimp::assimp Eigen3::Eigen nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+target_compile_definitions(h2rat_simulator PUBLIC H2RAT_SIM_ASSETS="${CMAKE_CURRENT_SOURCE_DIR}/assets")
+h2rat_target_defaults(h2rat_simulator)
