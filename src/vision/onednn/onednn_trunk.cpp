@@ -1,0 +1,113 @@
+// FrameEncoder on oneDNN: the manifest's preprocessing (shared with OpenCV dnn) writes straight into the
+// graph's input buffer, then the fused VGG16 chain writes the caller's feature array.
+#include "vision/onednn/onednn_trunk.h"
+
+#include "vision/onednn/int8_calibration.h"
+#include "vision/onednn/vgg16_graph.h"
+#include "vision/onednn/vgg16_weights.h"
+#include "vision/preprocess.h"
+#include "vision/trunk_manifest.h"
+
+namespace h2rat {
+namespace {
+
+using onednn::GraphPrecision;
+
+class OnednnFrameEncoder final : public FrameEncoder {
+ public:
+  OnednnFrameEncoder(const TrunkPreprocessing& preprocessing, std::unique_ptr<onednn::Vgg16Graph> graph,
+                     EncoderInfo info)
+      : preprocessor_(preprocessing), graph_(std::move(graph)), info_(std::move(info)) {}
+
+  Status encode(const cv::Mat& image, float* features) noexcept override {
+    if (features == nullptr) return Status::Error(StatusCode::invalid_argument, "encode: features is null");
+    if (Status st = preprocessor_.run(image, graph_->input()); !st) return st;
+    return graph_->run(features);
+  }
+  const EncoderInfo& info() const noexcept override { return info_; }
+
+ private:
+  FramePreprocessor preprocessor_;
+  std::unique_ptr<onednn::Vgg16Graph> graph_;
+  EncoderInfo info_;
+};
+
+// auto: the fastest precision this CPU runs natively whose accuracy is accepted. bf16 (7e-3 relative L2 on
+// pool5) where the CPU has bf16 dot products; otherwise fp32. int8 is faster still but is not an auto choice
+// until h2rat_eval has shown its type/attention accuracy within one point of fp32 (docs/benchmarks.md).
+GraphPrecision auto_precision(const onednn::CpuCapabilities& cpu) {
+  return cpu.native_bf16 ? GraphPrecision::bf16 : GraphPrecision::fp32;
+}
+
+Status to_graph_precision(Precision requested, const onednn::CpuCapabilities& cpu, GraphPrecision& out) {
+  switch (requested) {
+    case Precision::auto_select: out = auto_precision(cpu); return Status::Ok();
+    case Precision::fp32: out = GraphPrecision::fp32; return Status::Ok();
+    case Precision::int8: out = GraphPrecision::int8; return Status::Ok();
+    case Precision::bf16:
+      if (!cpu.native_bf16)
+        return Status::Error(StatusCode::unsupported,
+                             "bf16 needs a CPU with native bf16 (avx512_core_bf16 or AMX); oneDNN reports %s: "
+                             "use --precision fp32 or int8",
+                             cpu.isa.c_str());
+      out = GraphPrecision::bf16;
+      return Status::Ok();
+  }
+  return Status::Error(StatusCode::invalid_argument, "unknown precision %d", static_cast<int>(requested));
+}
+
+Precision to_precision(GraphPrecision p) {
+  switch (p) {
+    case GraphPrecision::fp32: return Precision::fp32;
+    case GraphPrecision::bf16: return Precision::bf16;
+    case GraphPrecision::int8: return Precision::int8;
+  }
+  return Precision::fp32;
+}
+
+Status check_geometry(const TrunkManifest& manifest) {
+  const std::vector<int> in{1, 3, kFrameSize, kFrameSize}, out{1, kFeatureChannels, kGridSize, kGridSize};
+  if (manifest.input_shape != in || manifest.output_shape != out || manifest.preprocessing.input_size != kFrameSize)
+    return Status::Error(StatusCode::bad_trunk,
+                         "%s: the oneDNN backend runs a 1x3x448x448 -> 1x512x14x14 trunk; the manifest says otherwise",
+                         manifest.manifest_path.c_str());
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status open_onednn_trunk(const EncoderOptions& options, const TrunkManifest& manifest,
+                         std::unique_ptr<FrameEncoder>& out) noexcept {
+  try {
+    if (Status st = check_geometry(manifest); !st) return st;
+    const onednn::CpuCapabilities cpu = onednn::cpu_capabilities();
+    GraphPrecision precision = GraphPrecision::fp32;
+    if (Status st = to_graph_precision(options.precision, cpu, precision); !st) return st;
+
+    onednn::Int8Calibration calibration;
+    if (precision == GraphPrecision::int8) {
+      const std::string path = onednn::int8_calibration_path(manifest.trunk_path);
+      if (Status st = onednn::read_int8_calibration(path, manifest.sha256, calibration); !st)
+        return Status::Error(st.code() == StatusCode::not_found ? StatusCode::unsupported : st.code(),
+                             "int8: %s", st.message());
+    }
+    std::vector<onednn::VggConv> convs;
+    if (Status st = onednn::read_vgg16_convs(manifest.trunk_path, convs); !st) return st;
+    std::unique_ptr<onednn::Vgg16Graph> graph;
+    const onednn::Int8Ranges* ranges = precision == GraphPrecision::int8 ? &calibration.ranges : nullptr;
+    if (Status st = onednn::Vgg16Graph::build(convs, precision, ranges, options.threads, graph); !st) return st;
+
+    EncoderInfo info;
+    info.backend = Backend::onednn;
+    info.precision = to_precision(precision);
+    info.isa = cpu.isa;
+    info.trunk_path = manifest.trunk_path;
+    info.trunk_sha256 = manifest.sha256;
+    out = std::make_unique<OnednnFrameEncoder>(manifest.preprocessing, std::move(graph), std::move(info));
+    return Status::Ok();
+  } catch (const std::exception& e) {
+    return Status::Error(StatusCode::internal, "opening the oneDNN trunk: %s", e.what());
+  }
+}
+
+}  // namespace h2rat

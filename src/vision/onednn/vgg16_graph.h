@@ -1,0 +1,62 @@
+// The VGG16 trunk as one chain of oneDNN primitives: 13 conv+ReLU (ReLU fused as a post-op) and 5 max pools,
+// every tensor kept in the blocked layout the primitives chose (format_tag::any), so nothing is reordered
+// between layers. Everything (primitives, weights in their final layout, two ping-pong activation buffers, one
+// scratchpad) is created by build(), so run() creates no tensor, primitive or buffer.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "h2rat/status.h"
+#include "vision/onednn/vgg16_weights.h"
+
+namespace h2rat::onednn {
+
+enum class GraphPrecision { fp32, bf16, int8 };
+const char* graph_precision_name(GraphPrecision p) noexcept;
+
+// What the CPU offers, as oneDNN sees it (dnnl::get_effective_cpu_isa, honouring ONEDNN_MAX_CPU_ISA).
+struct CpuCapabilities {
+  std::string isa;           // "avx2", "avx512_core_bf16", "avx512_core_amx", ...
+  bool native_bf16 = false;  // avx512_core_bf16 or AMX: bf16 dot products in hardware
+  bool int8_vnni = false;    // VNNI (AVX-512 or AVX2): u8*s8 sums without 16-bit saturation
+};
+CpuCapabilities cpu_capabilities() noexcept;
+
+// Static int8 scales: the largest value each conv's ReLU output takes over the calibration images.
+struct Int8Ranges {
+  std::array<float, kVggConvCount> conv_output_max{};
+};
+
+class Vgg16Graph {
+ public:
+  // threads > 0 caps the OpenMP team oneDNN uses (set at build and before every run, on the calling thread).
+  // int8 needs ranges; bf16 needs native bf16 (else unsupported).
+  static Status build(const std::vector<VggConv>& convs, GraphPrecision precision, const Int8Ranges* ranges,
+                      int threads, std::unique_ptr<Vgg16Graph>& out) noexcept;
+  ~Vgg16Graph();
+
+  // The preprocessed image, 1x3x448x448 float NCHW, written by the caller before run().
+  float* input() noexcept;
+  // Runs the trunk on input() and writes the pool5 features region-major (196 x 512 floats).
+  Status run(float* features) noexcept;
+  // fp32 only: like run(), and also records the largest ReLU output of every conv (for int8 calibration).
+  Status run_recording_ranges(float* features, Int8Ranges& ranges) noexcept;
+
+  GraphPrecision precision() const noexcept;
+  const std::string& isa() const noexcept;
+  // e.g. "conv1_1 jit:avx2 ..." one line per primitive, for benchmarks and bug reports.
+  std::string describe() const;
+  // Reorders between layers (0 when every primitive accepted its predecessor's layout).
+  int layout_reorders() const noexcept;
+
+  struct Impl;
+
+ private:
+  explicit Vgg16Graph(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace h2rat::onednn
