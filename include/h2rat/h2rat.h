@@ -103,6 +103,9 @@ class Model {
   std::string metadata(std::string_view key) const;
   // Names of the corrections in the model's correction table (may be empty).
   const std::vector<std::string>& corrections() const noexcept;
+  // Names of the scene entity classes the correction table is indexed by (EncodedFrame::region_entity
+  // holds indices into this list; empty when the model has no correction table).
+  const std::vector<std::string>& entities() const noexcept;
 
   struct Impl;
   const Impl& impl() const noexcept { return *impl_; }

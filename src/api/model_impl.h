@@ -1,0 +1,52 @@
+// Private definitions behind the public Model, EncodedFrame and Workspace (include/h2rat/h2rat.h).
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "h2rat/h2rat.h"
+#include "nn/network.h"
+#include "text/vocabulary.h"
+
+namespace h2rat {
+
+// The format version this build reads (h2rat.format_version).
+constexpr int kFormatVersion = 1;
+
+struct Model::Impl {
+  nn::Weights weights;
+  text::Vocabulary vocabulary;
+  std::string trunk_sha256;
+  int border = 0;
+  int max_tokens = kMaxTokens;
+  // Correction table: P(correction | type, entity), [kNumTypes][entities][corrections] flattened; empty when
+  // the model has none.
+  std::vector<std::string> entities;
+  std::vector<std::string> corrections;
+  std::vector<float> correction_table;
+  std::map<std::string, std::string> metadata;
+
+  // Wraps a validated Impl in a Model (whose constructor is private to the API).
+  static std::shared_ptr<const Model> make(std::unique_ptr<Impl> impl);
+
+  float correction_probability(int type, int entity, int correction) const noexcept {
+    const std::size_t E = entities.size(), C = corrections.size();
+    return correction_table[(static_cast<std::size_t>(type) * E + static_cast<std::size_t>(entity)) * C +
+                            static_cast<std::size_t>(correction)];
+  }
+};
+
+struct EncodedFrame::Data {
+  std::shared_ptr<const Model> model;
+  nn::FrameFeatures features;
+  bool valid = false;
+};
+
+struct Workspace::Buffers {
+  nn::Scratch scratch;
+  std::array<std::int32_t, kMaxTokens> ids{};
+};
+
+}  // namespace h2rat

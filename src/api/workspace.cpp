@@ -1,0 +1,166 @@
+// EncodedFrame and Workspace: the per-frame and per-thread halves of the public API. After construction,
+// nothing here allocates, locks or throws (the allocation test in tests/core holds it to that).
+#include <cmath>
+
+#include "api/model_impl.h"
+#include "text/tokenizer.h"
+
+namespace h2rat {
+
+// ---- EncodedFrame ------------------------------------------------------------------------------------------
+
+EncodedFrame::EncodedFrame(std::shared_ptr<const Model> model) : data_(std::make_unique<Data>()) {
+  region_entity.fill(-1);
+  if (model) data_->features.resize(model->dims());
+  data_->model = std::move(model);
+}
+
+EncodedFrame::~EncodedFrame() = default;
+EncodedFrame::EncodedFrame(EncodedFrame&&) noexcept = default;
+EncodedFrame& EncodedFrame::operator=(EncodedFrame&&) noexcept = default;
+bool EncodedFrame::valid() const noexcept { return data_ && data_->valid; }
+
+// ---- Workspace ---------------------------------------------------------------------------------------------
+
+Workspace::Workspace(std::shared_ptr<const Model> model)
+    : model_(std::move(model)), buffers_(std::make_unique<Buffers>()) {
+  if (model_) buffers_->scratch.resize(model_->dims());
+}
+
+Workspace::~Workspace() = default;
+Workspace::Workspace(Workspace&&) noexcept = default;
+Workspace& Workspace::operator=(Workspace&&) noexcept = default;
+
+namespace {
+
+// Indices of the `count` largest values, largest first; ties go to the lower region index. Zero-weight
+// regions (suppressed by the border filter) are never reported.
+int top_regions(const std::array<float, kNumRegions>& p, std::array<FocusRegion, kMaxFocus>& out) {
+  std::array<bool, kNumRegions> taken{};
+  int n = 0;
+  for (; n < kMaxFocus; ++n) {
+    int best = -1;
+    for (int r = 0; r < kNumRegions; ++r)
+      if (!taken[r] && p[r] > 0.f && (best < 0 || p[r] > p[best])) best = r;
+    if (best < 0) break;
+    taken[best] = true;
+    FocusRegion& f = out[n];
+    f.row = best / kGridSize;
+    f.col = best % kGridSize;
+    f.weight = p[best];
+    f.box = {kRegionPixels * f.col, kRegionPixels * f.row, kRegionPixels * (f.col + 1),
+             kRegionPixels * (f.row + 1)};
+  }
+  for (int i = n; i < kMaxFocus; ++i) out[i] = FocusRegion{};
+  return n;
+}
+
+// The entity with the most layer-2 attention mass, then argmax P(correction | type, entity).
+void pick_correction(const Model::Impl& m, const EncodedFrame& frame, Assessment& a) {
+  a.attended_entity = -1;
+  a.correction = -1;
+  a.correction_probability = 0.f;
+  const int E = static_cast<int>(m.entities.size());
+  if (E == 0) return;
+  // A model has at most 32767 entities (the loader's cap), so the mass per entity fits a fixed-size sum
+  // only if we bound it; accumulate per region instead: 196 regions, at most 196 distinct labels.
+  std::array<std::int16_t, kNumRegions> label{};
+  std::array<double, kNumRegions> mass{};
+  int labels = 0;
+  for (int r = 0; r < kNumRegions; ++r) {
+    const int e = frame.region_entity[r];
+    if (e < 0) continue;
+    int slot = 0;
+    while (slot < labels && label[slot] != e) ++slot;
+    if (slot == labels) label[labels++] = static_cast<std::int16_t>(e);
+    mass[slot] += a.attention[r];
+  }
+  if (labels == 0) return;
+  int best = 0;
+  for (int i = 1; i < labels; ++i)
+    if (mass[i] > mass[best] || (mass[i] == mass[best] && label[i] < label[best])) best = i;
+  a.attended_entity = label[best];
+  const int type = static_cast<int>(a.type);
+  const int C = static_cast<int>(m.corrections.size());
+  for (int c = 0; c < C; ++c) {
+    const float p = m.correction_probability(type, a.attended_entity, c);
+    if (a.correction < 0 || p > a.correction_probability) {
+      a.correction = c;
+      a.correction_probability = p;
+    }
+  }
+}
+
+}  // namespace
+
+Status Workspace::encode(const float* features, std::size_t count, EncodedFrame& out) noexcept {
+  if (!model_) return Status::Error(StatusCode::invalid_argument, "encode: the workspace has no model");
+  if (!features) return Status::Error(StatusCode::invalid_argument, "encode: features is null");
+  if (count != static_cast<std::size_t>(kFeatureCount))
+    return Status::Error(StatusCode::invalid_argument, "encode: expected %d features (14x14x512), got %zu",
+                         kFeatureCount, count);
+  EncodedFrame::Data* data = &out.data();
+  if (data->model.get() != model_.get())
+    return Status::Error(StatusCode::invalid_argument,
+                         "encode: the frame was made for a different Model than this workspace's");
+  for (int i = 0; i < kFeatureCount; ++i) {
+    if (!std::isfinite(features[i]))
+      return Status::Error(StatusCode::invalid_argument,
+                           "encode: feature %d (region %d, channel %d) is not finite", i, i / kFeatureChannels,
+                           i % kFeatureChannels);
+  }
+  data->valid = false;
+  out.region_entity.fill(-1);
+  nn::encode_frame(model_->impl().weights, features, data->features);
+  data->valid = true;
+  return Status::Ok();
+}
+
+Status Workspace::assess(const EncodedFrame& frame, std::string_view reminder, Assessment& out,
+                         const AssessOptions& options) noexcept {
+  if (!model_) return Status::Error(StatusCode::invalid_argument, "assess: the workspace has no model");
+  if (!frame.valid()) return Status::Error(StatusCode::invalid_argument, "assess: the frame was not encoded");
+  if (frame.data().model.get() != model_.get())
+    return Status::Error(StatusCode::invalid_argument,
+                         "assess: the frame was encoded for a different Model than this workspace's");
+  const Model::Impl& m = model_->impl();
+  const int border = options.border < 0 ? m.border : options.border;
+  if (options.border < -1 || border > nn::kMaxBorder)
+    return Status::Error(StatusCode::invalid_argument, "assess: border %d is outside [-1, %d]", options.border,
+                         nn::kMaxBorder);
+  for (int r = 0; r < kNumRegions; ++r) {
+    const int e = frame.region_entity[r];
+    if (e < -1 || (e >= 0 && e >= static_cast<int>(m.entities.size())))
+      return Status::Error(StatusCode::invalid_argument,
+                           "assess: region_entity[%d] = %d is not -1 or an entity of the model (it has %zu)", r,
+                           e, m.entities.size());
+  }
+
+  Assessment a;
+  const text::TokenizeResult tokens = text::tokenize(reminder, a.tokens.data(), m.max_tokens);
+  if (tokens.count == 0)
+    return Status::Error(StatusCode::invalid_argument, "assess: the reminder has no words");
+  a.token_count = tokens.count;
+  a.truncated = tokens.truncated;
+  a.unknown_count = m.vocabulary.lookup(a.tokens.data(), tokens.count);
+  std::array<std::int32_t, kMaxTokens>& ids = buffers_->ids;
+  for (int t = 0; t < tokens.count; ++t) ids[t] = a.tokens[t].id;
+
+  nn::Scratch& s = buffers_->scratch;
+  const nn::Weights& w = m.weights;
+  nn::run_lstm(w, ids.data(), tokens.count, s);
+  nn::attend(w, frame.data().features, 0, border, a.attention_layer1.data(), s);
+  nn::attend(w, frame.data().features, 1, border, a.attention.data(), s);
+  nn::answer(w, s, a.probabilities.data());
+  int best = 0;
+  for (int i = 1; i < kNumTypes; ++i)
+    if (a.probabilities[i] > a.probabilities[best]) best = i;
+  a.type = static_cast<AbnormalType>(best);
+  a.border = border;
+  a.focus_count = top_regions(a.attention, a.focus);
+  pick_correction(m, frame, a);
+  out = a;
+  return Status::Ok();
+}
+
+}  // namespace h2rat
