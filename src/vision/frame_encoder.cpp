@@ -1,0 +1,110 @@
+// FrameEncoder::open (trunk search, manifest, backend choice) and the names of backends and precisions.
+#include <cstdio>
+#include <cstring>
+
+#include "h2rat/vision.h"
+#include "vision/opencv_trunk.h"
+#include "vision/trunk_manifest.h"
+
+// ---- oneDNN hook ------------------------------------------------------------------------------------------
+// The oneDNN backend (src/vision/onednn/, issue 4) plugs in here. It is compiled only with H2RAT_WITH_ONEDNN
+// (CMake sets it when libdnnl-dev is found); without it, Backend::onednn is `unsupported` and auto means
+// OpenCV dnn.
+#if defined(H2RAT_WITH_ONEDNN)
+#include "vision/onednn/onednn_trunk.h"
+#endif
+
+namespace h2rat {
+
+const char* backend_name(Backend b) noexcept {
+  switch (b) {
+    case Backend::auto_select: return "auto";
+    case Backend::opencv: return "opencv";
+    case Backend::onednn: return "onednn";
+  }
+  return "unknown";
+}
+
+const char* precision_name(Precision p) noexcept {
+  switch (p) {
+    case Precision::auto_select: return "auto";
+    case Precision::fp32: return "fp32";
+    case Precision::bf16: return "bf16";
+    case Precision::int8: return "int8";
+  }
+  return "unknown";
+}
+
+bool parse_backend(const std::string& s, Backend& out) noexcept {
+  for (Backend b : {Backend::auto_select, Backend::opencv, Backend::onednn}) {
+    if (s == backend_name(b)) {
+      out = b;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool parse_precision(const std::string& s, Precision& out) noexcept {
+  for (Precision p : {Precision::auto_select, Precision::fp32, Precision::bf16, Precision::int8}) {
+    if (s == precision_name(p)) {
+      out = p;
+      return true;
+    }
+  }
+  return false;
+}
+
+namespace {
+
+Status open_onednn(const EncoderOptions& options, const TrunkManifest& manifest,
+                   std::unique_ptr<FrameEncoder>& out) noexcept {
+#if defined(H2RAT_WITH_ONEDNN)
+  return open_onednn_trunk(options, manifest, out);
+#else
+  (void)options;
+  (void)manifest;
+  out.reset();
+  return Status::Error(StatusCode::unsupported, "this libh2rat was built without the oneDNN backend "
+                       "(libdnnl-dev not found, or H2RAT_WITH_ONEDNN=OFF): use --backend opencv");
+#endif
+}
+
+// auto: oneDNN when this build has it, else OpenCV dnn. When oneDNN cannot open (say, a CPU or build it does
+// not support) and OpenCV can serve the request (fp32), fall back to OpenCV and say so once on stderr.
+Status open_auto(const EncoderOptions& options, const TrunkManifest& manifest,
+                 std::unique_ptr<FrameEncoder>& out) noexcept {
+#if defined(H2RAT_WITH_ONEDNN)
+  EncoderOptions onednn = options;
+  onednn.backend = Backend::onednn;
+  const Status s = open_onednn(onednn, manifest, out);
+  if (s) return s;
+  if (options.precision != Precision::auto_select && options.precision != Precision::fp32) return s;
+  std::fprintf(stderr, "h2rat: warning: oneDNN backend unavailable (%s); using OpenCV dnn\n", s.message());
+#endif
+  EncoderOptions opencv = options;
+  opencv.backend = Backend::opencv;
+  return open_opencv_trunk(opencv, manifest, out);
+}
+
+}  // namespace
+
+Status FrameEncoder::open(const EncoderOptions& options, std::unique_ptr<FrameEncoder>& out) noexcept {
+  out.reset();
+  if (options.threads < 0) {
+    return Status::Error(StatusCode::invalid_argument, "threads must be >= 0 (0 = all cores), got %d",
+                         options.threads);
+  }
+  std::string path;
+  if (Status s = find_trunk(options.trunk_path, path); !s) return s;
+  TrunkManifest manifest;
+  if (Status s = read_trunk_manifest(path, manifest); !s) return s;
+  switch (options.backend) {
+    case Backend::opencv: return open_opencv_trunk(options, manifest, out);
+    case Backend::onednn: return open_onednn(options, manifest, out);
+    case Backend::auto_select: return open_auto(options, manifest, out);
+  }
+  return Status::Error(StatusCode::invalid_argument, "unknown backend %d", static_cast<int>(options.backend));
+}
+
+}  // namespace h2rat
