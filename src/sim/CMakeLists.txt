@@ -14,7 +14,9 @@ file(GLOB_RECURSE H2RAT_SIM_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cases/*.cpp)
 add_library(h2rat_simulator STATIC ${CMAKE_CURRENT_SOURCE_DIR}/sim_version.cpp ${H2RAT_SIM_SOURCES})
-target_include_directories(h2rat_simulator PUBLIC ${H2RAT_SOURCE_DIR}/src ${BULLET_INCLUDE_DIRS})
+target_include_directories(h2rat_simulator PUBLIC ${H2RAT_SOURCE_DIR}/src)
+# SYSTEM: Bullet's headers are not -Wextra clean (unused parameters); our own code still is.
+target_include_directories(h2rat_simulator SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
 target_link_libraries(h2rat_simulator PUBLIC ${BULLET_LIBRARIES} PkgConfig::URDFDOM PkgConfig::OSMESA
                       assimp::assimp Eigen3::Eigen nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_compile_definitions(h2rat_simulator PUBLIC H2RAT_SIM_ASSETS="${CMAKE_CURRENT_SOURCE_DIR}/assets")
