@@ -4,6 +4,7 @@
 Run by ctest (label parity) with Debian's /usr/bin/python3; needs only the standard library."""
 import os
 import random
+import subprocess
 import sys
 import unittest
 
@@ -106,6 +107,46 @@ class RandomBytes(unittest.TestCase):
                 self.assertEqual(text.tokenize(token), [token], repr(data))
 
 
+# Path of the C++ helper tests/text/tokenize_cli (ctest passes it with --cli); without it the differential test
+# is skipped, so the script also runs on its own.
+CLI = None
+
+
+def random_inputs(count, seed):
+    """Random byte strings biased towards the interesting parts of the rules (letters, apostrophes, the
+    boundaries of UTF-8 and of the separator ranges, clitics)."""
+    rng = random.Random(seed)
+    pieces = [b"a", b"Z", b"n", b"t", b"s", b"'", b" ", b"-", b"9", b"\x00", b"\xff", b"\x80", b"\xc3",
+              b"\xc3\x89", b"\xc3\x97", b"\xc2\xa0", b"\xe2\x80\x99", b"\xe2\x80\x98", b"\xca\xbc",
+              b"\xe2\x80", b"\xed\xa0\x80", b"\xed\x9f\xbf", b"\xf0\x9f\x98\xac", b"\xf4\x90\x80\x80",
+              b"\xe2\x82\xac", b"\xe3\x80\x80", b"\xef\xbf\xbd", b"\xef\xbc\x81", b"don", b"ca", b"wo",
+              b"it", b"let", b"re", b"ll", b"ve", b"gonna", b"dont", b"youre", b"\xe6\x97\xa5"]
+    for _ in range(count):
+        mode = rng.random()
+        n = rng.randrange(0, 120)
+        if mode < 0.3:
+            yield bytes(rng.randrange(256) for _ in range(n))
+        else:
+            yield b"".join(rng.choice(pieces) for _ in range(n // 2))
+
+
+class Differential(unittest.TestCase):
+    def test_random_inputs_match_the_cpp_tokenizer(self):
+        if CLI is None:
+            self.skipTest("no --cli given (ctest passes tests/text/tokenize_cli)")
+        inputs = list(random_inputs(20000, seed=424242))
+        inputs += [b"w " * 40, b"x" * 100, b"\xc3\x89" * 40]
+        feed = b"".join(data.hex().encode() + b"\n" for data in inputs)
+        done = subprocess.run([CLI], input=feed, stdout=subprocess.PIPE, check=True, timeout=60)
+        lines = done.stdout.decode("ascii").split("\n")
+        self.assertEqual(len(lines), len(inputs) + 1)
+        for data, line in zip(inputs, lines):
+            flag, _, hex_tokens = line.partition("\t")
+            cpp = [bytes.fromhex(t).decode("utf-8") for t in hex_tokens.split(" ")] if hex_tokens else []
+            py = text.tokenize_full(data)
+            self.assertEqual((cpp, flag == "1"), (py.tokens, py.truncated), repr(data))
+
+
 class VocabularyHelpers(unittest.TestCase):
     def test_build_vocabulary(self):
         vocab = text.build_vocabulary(["Grab the cup!", "the CUP, don't", "grab it"], min_count=2)
@@ -124,4 +165,7 @@ class VocabularyHelpers(unittest.TestCase):
 
 
 if __name__ == "__main__":
+    if len(sys.argv) > 2 and sys.argv[1] == "--cli":
+        CLI = sys.argv[2]
+        del sys.argv[1:3]
     unittest.main()
