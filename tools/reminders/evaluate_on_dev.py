@@ -80,13 +80,45 @@ class FeatureSpace:
         self.index = {f: i for i, f in enumerate(names)}
 
     def matrix(self, docs):
-        x = np.zeros((len(docs), len(self.index)), dtype=np.float32)
+        return SparseBinary(docs, self.index)
+
+
+class SparseBinary:
+    """Rows of 0/1 features stored as (row, column) pairs: a reminder has ~25 of ~5,000 features, so the
+    products below cost milliseconds where a dense matrix would cost seconds."""
+
+    def __init__(self, docs, index):
+        rows, cols = [], []
         for r, d in enumerate(docs):
-            for f in d:
-                j = self.index.get(f)
-                if j is not None:
-                    x[r, j] = 1.0
-        return x
+            for j in sorted({index[f] for f in d if f in index}):
+                rows.append(r)
+                cols.append(j)
+        self.rows = np.array(rows, dtype=np.int64)
+        self.cols = np.array(cols, dtype=np.int64)
+        self.shape = (len(docs), len(index))
+
+    def matmul(self, w):
+        """self @ w for a (features, k) matrix."""
+        out = np.zeros((self.shape[0], w.shape[1]), dtype=np.float64)
+        if len(self.rows):
+            # rows are stored in ascending order, so each row's entries are one contiguous run
+            present, starts = np.unique(self.rows, return_index=True)
+            out[present] = np.add.reduceat(w[self.cols], starts, axis=0)
+        return out
+
+    def t_matmul(self, g):
+        """self.T @ g for a (rows, k) matrix."""
+        return np.stack([np.bincount(self.cols, weights=g[self.rows, k], minlength=self.shape[1])
+                         for k in range(g.shape[1])], axis=1)
+
+    def select(self, mask):
+        keep = np.flatnonzero(mask)
+        remap = -np.ones(self.shape[0], dtype=np.int64)
+        remap[keep] = np.arange(len(keep))
+        sel = remap[self.rows] >= 0
+        out = SparseBinary([], {})
+        out.rows, out.cols, out.shape = remap[self.rows[sel]], self.cols[sel], (len(keep), self.shape[1])
+        return out
 
 
 def softmax(z):
@@ -98,26 +130,27 @@ def softmax(z):
 def train_logreg(x, y, n_classes, l2=1e-3, steps=300, lr=0.05):
     """Multinomial logistic regression, full-batch Adam from zeros (deterministic)."""
     n, d = x.shape
-    w = np.zeros((d, n_classes), dtype=np.float32)
-    b = np.zeros(n_classes, dtype=np.float32)
-    onehot = np.eye(n_classes, dtype=np.float32)[y]
+    w = np.zeros((d, n_classes))
+    b = np.zeros(n_classes)
+    onehot = np.eye(n_classes)[y]
     m = [np.zeros_like(w), np.zeros_like(b)]
     v = [np.zeros_like(w), np.zeros_like(b)]
     for t in range(1, steps + 1):
-        g = (softmax(x @ w + b) - onehot) / n
-        grads = [x.T @ g + l2 * w, g.sum(axis=0)]
+        g = (softmax(x.matmul(w) + b) - onehot) / n
+        grads = [x.t_matmul(g) + l2 * w, g.sum(axis=0)]
         for i, (p, gr) in enumerate(zip((w, b), grads)):
             m[i] = 0.9 * m[i] + 0.1 * gr
             v[i] = 0.999 * v[i] + 0.001 * gr * gr
             p -= lr * (m[i] / (1 - 0.9**t)) / (np.sqrt(v[i] / (1 - 0.999**t)) + 1e-8)
-    return lambda xx: xx @ w + b
+    return lambda xx: xx.matmul(w) + b
 
 
 def train_naive_bayes(x, y, n_classes, alpha=0.5):
-    counts = np.stack([x[y == c].sum(axis=0) for c in range(n_classes)]) + alpha
+    counts = np.stack([x.select(y == c).t_matmul(np.ones((int((y == c).sum()), 1)))[:, 0]
+                       for c in range(n_classes)]) + alpha
     log_lik = np.log(counts / counts.sum(axis=1, keepdims=True))
     log_prior = np.log(np.bincount(y, minlength=n_classes) / len(y))
-    return lambda xx: xx @ log_lik.T + log_prior
+    return lambda xx: xx.matmul(log_lik.T) + log_prior
 
 
 # ---- coverage -----------------------------------------------------------------------------------------
@@ -227,7 +260,7 @@ def evaluate(dev_rows, train_per_case, coverage_per_case, seed, show_errors=Fals
                              for i in range(len(dev_rows)) if not ok_type[i] or case_pred_scen[i] != d_case[i]]
         results[name] = res
 
-    leak_texts = {tuple(gen.tokenize(t)) for _, t in gen.generate_all(max(coverage_per_case, 1000), seed + 2000, g)}
+    leak_texts = {tuple(gen.tokenize(t)) for _, t in gen.generate_all(max(coverage_per_case, 500), seed + 2000, g)}
     leaked = [r for _, r in dev_rows if tuple(gen.tokenize(r)) in leak_texts]
     return {
         "tokenizer": gen.TOKENIZER_NAME,

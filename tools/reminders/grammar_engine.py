@@ -244,19 +244,21 @@ class Grammar:
     def _resolves(self, name, case_id):
         return f"{case_id}.{name}" in self.slots or name in self.slots
 
-    def _check_closed(self, tree, case_id, where, seen_slots):
+    def _check_closed(self, tree, case_id, where, seen_slots, path=()):
         for name, field in _refs(tree, []):
             key = f"{case_id}.{name}" if f"{case_id}.{name}" in self.slots else name
             if key not in self.slots:
                 raise GrammarError(f"{where}: slot {{{name}}} is not defined for case {case_id}")
             if field is not None and not all(field in a.fields for a in self.slots[key].items):
                 raise GrammarError(f"{where}: not every line of slot {key} has field '{field}'")
+            if key in path:  # sentences are finite: no slot may (indirectly) contain itself
+                raise GrammarError(f"{where}: slot {key} refers to itself (via {' -> '.join(path)})")
             if key not in seen_slots:
-                seen_slots.add(key)
                 for alt in self.slots[key].items:
-                    self._check_closed(alt.tree, case_id, alt.source, seen_slots)
+                    self._check_closed(alt.tree, case_id, alt.source, seen_slots, path + (key,))
                     for ftree in alt.fields.values():
-                        self._check_closed(ftree, case_id, alt.source, seen_slots)
+                        self._check_closed(ftree, case_id, alt.source, seen_slots, path + (key,))
+                seen_slots.add(key)
 
     def _link(self):
         if not self.cases:
