@@ -4,3 +4,6 @@
 set(_core_libs nlohmann_json::nlohmann_json Eigen3::Eigen)
 h2rat_add_gtest(NAME core_safetensors SOURCES safetensors_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
 h2rat_add_gtest(NAME core_parity SOURCES parity_test.cpp LABELS parity LIBS ${_core_libs} TIMEOUT 60)
+h2rat_add_gtest(NAME core_model SOURCES model_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
+h2rat_add_gtest(NAME core_network SOURCES network_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
+h2rat_add_gtest(NAME core_allocations SOURCES alloc_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
