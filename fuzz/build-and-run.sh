@@ -49,7 +49,8 @@ for t in "${targets[@]}"; do
   echo "== fuzz_$t: $seconds s (log: $log)"
   set +e
   # -rss_limit_mb bounds memory per process; -max_len keeps inputs in the size range the target is about.
-  max_len=4096
+  # (reminders are short: 1 KiB already covers truncation at 32 tokens and cut words; models need more).
+  max_len=1024
   [ "$t" = tokenizer ] || max_len=65536
   ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
     "$build/fuzz_$t" -max_total_time="$seconds" -max_len="$max_len" -rss_limit_mb=2048 -timeout=10 \

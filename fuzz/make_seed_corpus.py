@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Writes the seed corpus of fuzz_safetensors (fuzz/corpus/safetensors/): small well-formed files of every
 dtype plus a few near-misses, so the fuzzer starts inside the format instead of guessing its framing.
-The model_loader seeds are real h2rat models written by tools/h2rat_py (see --models).
+The seeds of fuzz_model_loader (fuzz/corpus/model_loader/) are real, tiny h2rat models (hidden width 2, so a
+file is a few KiB) written by tools/h2rat_py/model.py, in F32 and F16, with and without the optional metadata.
 
     /usr/bin/python3 fuzz/make_seed_corpus.py
 """
@@ -39,6 +40,29 @@ def bf16(values):
     return b"".join(struct.pack("<I", struct.unpack("<I", struct.pack("<f", v))[0])[2:] for v in values)
 
 
+def model_seeds(out):
+    sys.path.insert(0, os.path.join(os.path.dirname(HERE), "tools"))
+    import torch
+    from h2rat_py import model as h2m
+
+    torch.manual_seed(5)
+    vocabulary = ["<pad>", "<unk>", "grab", "the", "cup", "do", "not", "push"]
+    net = h2m.H2RAT(vocab_size=len(vocabulary), embed_dim=2, hidden_dim=2, attention_dim=2)
+    sha = "0" * 63 + "1"
+    table = {"entities": ["cup", "mug"], "corrections": ["grasp", "lift", "rotate"],
+             "probabilities": [[[0.5, 0.25, 0.25], [1.0, 0.0, 0.0]]] * len(h2m.CLASSES)}
+    variants = {
+        "tiny-f32.safetensors": dict(dtype="F32"),
+        "tiny-f16.safetensors": dict(dtype="F16"),
+        "tiny-f32-border-table.safetensors": dict(dtype="F32", border=1, max_tokens=8, correction_table=table,
+                                                  metadata={"note": "fuzz seed"}),
+    }
+    os.makedirs(out, exist_ok=True)
+    for name, options in variants.items():
+        h2m.save_model(os.path.join(out, name), net, vocabulary, sha, **options)
+    return len(variants)
+
+
 def main():
     out = os.path.join(HERE, "corpus", "safetensors")
     os.makedirs(out, exist_ok=True)
@@ -60,6 +84,8 @@ def main():
         with open(os.path.join(out, name), "wb") as f:
             f.write(data)
     print(f"wrote {len(seeds)} seeds to {out}")
+    models = os.path.join(HERE, "corpus", "model_loader")
+    print(f"wrote {model_seeds(models)} seeds to {models}")
 
 
 if __name__ == "__main__":
