@@ -92,11 +92,12 @@ def _typo_word(word, rng):
     """One slip of the fingers inside a word: swap, drop, double, or hit a neighbouring key."""
     i = 1 + int(rng.random() * (len(word) - 2))  # keep the first letter: people rarely miss it
     kind = rng.random()
-    if kind < 0.3:
+    # Rough shares of slips in typed reminders: swapped neighbours and dropped letters dominate.
+    if kind < 0.38:
         return word[:i] + word[i + 1] + word[i] + word[i + 2:] if i + 1 < len(word) else word[:i]
-    if kind < 0.6:
+    if kind < 0.76:
         return word[:i] + word[i + 1:]
-    if kind < 0.75:
+    if kind < 0.86:
         return word[:i] + word[i] + word[i:]
     near = _neighbours(word[i].lower())
     if not near:
@@ -123,15 +124,19 @@ def _drop_word(words, grammar, rng):
 _DROPPABLE = {"the", "a", "to", "it", "is", "are", "of", "your", "you", "that", "on", "in", "and"}
 
 
+_TYPABLE = re.compile(r"^([A-Za-z]{3,})([,.!?]*)$")
+
+
 def _add_typos(words, grammar, rng):
     p = grammar.style.get("typo", 0.0)
     n = 0
     while rng.random() < (p if n == 0 else grammar.style.get("second_typo", 0.0)):
-        candidates = [i for i, w in enumerate(words) if len(w) >= 4 and w.isalpha()]
+        candidates = [i for i, w in enumerate(words) if _TYPABLE.match(w)]
         if not candidates:
             break
         i = candidates[int(rng.random() * len(candidates))]
-        words[i] = _typo_word(words[i], rng)
+        m = _TYPABLE.match(words[i])
+        words[i] = _typo_word(m.group(1), rng) + m.group(2)
         n += 1
     return words
 
