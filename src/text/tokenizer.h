@@ -14,8 +14,10 @@ struct TokenizeResult {
   bool truncated = false;  // more tokens than capacity
 };
 
-// Writes at most `capacity` tokens into out[] (Token::text only; ids are set by the vocabulary). Any bytes are
-// accepted: invalid UTF-8 never crashes. Allocates nothing.
+// Writes at most `capacity` tokens into out[]: Token::text (NUL-filled after the word), with id reset to 0 and
+// unknown to false (Vocabulary::lookup sets them). Any bytes are accepted: invalid UTF-8, NUL and control bytes
+// are separators. out == nullptr or capacity <= 0 writes nothing (truncated tells whether there were tokens).
+// Allocates nothing, throws nothing, no locale; linear in the input length.
 TokenizeResult tokenize(std::string_view reminder, Token* out, int capacity) noexcept;
 
 }  // namespace h2rat::text
