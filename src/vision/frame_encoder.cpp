@@ -70,21 +70,27 @@ Status open_onednn(const EncoderOptions& options, const TrunkManifest& manifest,
 #endif
 }
 
-// auto: oneDNN when this build has it, else OpenCV dnn. When oneDNN cannot open (say, a CPU or build it does
-// not support) and OpenCV can serve the request (fp32), fall back to OpenCV and say so once on stderr.
+// auto: oneDNN when this build has it, else OpenCV dnn. When oneDNN cannot open (a CPU or build it does not
+// support, or a trunk that is not exactly VGG16's layers) and OpenCV dnn can serve the request (fp32), use
+// OpenCV dnn and say why on stderr; when neither can, OpenCV dnn's error (the reference backend) is returned.
 Status open_auto(const EncoderOptions& options, const TrunkManifest& manifest,
                  std::unique_ptr<FrameEncoder>& out) noexcept {
+  EncoderOptions opencv = options;
+  opencv.backend = Backend::opencv;
 #if defined(H2RAT_WITH_ONEDNN)
   EncoderOptions onednn = options;
   onednn.backend = Backend::onednn;
   const Status s = open_onednn(onednn, manifest, out);
   if (s) return s;
   if (options.precision != Precision::auto_select && options.precision != Precision::fp32) return s;
-  std::fprintf(stderr, "h2rat: warning: oneDNN backend unavailable (%s); using OpenCV dnn\n", s.message());
-#endif
-  EncoderOptions opencv = options;
-  opencv.backend = Backend::opencv;
+  const Status fallback = open_opencv_trunk(opencv, manifest, out);
+  if (fallback) {
+    std::fprintf(stderr, "h2rat: warning: oneDNN backend unavailable (%s); using OpenCV dnn\n", s.message());
+  }
+  return fallback;
+#else
   return open_opencv_trunk(opencv, manifest, out);
+#endif
 }
 
 }  // namespace

@@ -1,0 +1,15 @@
+# Vision tests: SHA-256, the trunk manifest, preprocessing and bad trunks (unit, no trunk needed), and the
+# OpenCV dnn encoder on the real trunk plus parity with an independent PyTorch forward (parity: they need
+# third_party_weights/get-vgg16-trunk.sh and FAIL, saying so, without it).
+set(_vision_libs nlohmann_json::nlohmann_json)
+h2rat_add_gtest(NAME vision_sha256 SOURCES sha256_test.cpp LABELS unit TIMEOUT 60)
+h2rat_add_gtest(NAME vision_manifest SOURCES manifest_test.cpp LABELS unit LIBS ${_vision_libs} TIMEOUT 60)
+h2rat_add_gtest(NAME vision_preprocess SOURCES preprocess_test.cpp LABELS unit TIMEOUT 60)
+h2rat_add_gtest(NAME vision_encoder_errors SOURCES encoder_errors_test.cpp LABELS unit LIBS ${_vision_libs}
+                TIMEOUT 60)
+h2rat_add_gtest(NAME vision_encoder SOURCES encoder_test.cpp LABELS parity TIMEOUT 300)
+h2rat_add_gtest(NAME vision_parity SOURCES parity_test.cpp LABELS parity TIMEOUT 300)
+if(H2RAT_WITH_ONEDNN)
+  # The tests see which backends this libh2rat offers (the library's own define is private).
+  target_compile_definitions(vision_encoder_errors PRIVATE H2RAT_WITH_ONEDNN=1)
+endif()
