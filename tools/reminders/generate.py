@@ -114,6 +114,17 @@ def _apply_casual(text, grammar, rng):
     return text
 
 
+_TELEGRAPHIC_DROP = {"the", "a", "an", "is", "are", "am"}
+
+
+def _telegraphic(words, grammar, rng):
+    if rng.random() < grammar.style.get("telegraphic", 0.0):
+        kept = [w for w in words if w.lower() not in _TELEGRAPHIC_DROP]
+        if len(kept) >= 2:
+            return kept
+    return words
+
+
 def _drop_word(words, grammar, rng):
     droppable = [i for i, w in enumerate(words) if w.lower().strip(",") in _DROPPABLE]
     if len(words) > 3 and droppable and rng.random() < grammar.style.get("drop_word", 0.0):
@@ -179,6 +190,7 @@ def finish(raw, grammar, rng):
         text = pattern.sub(rep, text)
     text = _apply_casual(text.strip(), grammar, rng)
     words = text.split()
+    words = _telegraphic(words, grammar, rng)
     words = _drop_word(words, grammar, rng)
     words = _add_typos(words, grammar, rng)
     text = " ".join(words)
