@@ -306,19 +306,69 @@ def print_report(r):
           + (": " + " | ".join(r["dev_reproduced_exactly"]) if r["dev_reproduced_exactly"] else ""))
 
 
+HEADLINE = ("type_accuracy", "type_accuracy_non_vague", "case_accuracy_16", "case_accuracy_given_scenario",
+            "case_accuracy_given_scenario_non_vague")
+
+
+def summarize_seeds(dev, train_per_case, coverage_per_case, seeds):
+    """The headline numbers over several generator seeds: a grammar change should move the mean, not one
+    lucky draw."""
+    runs = [evaluate(dev, train_per_case, coverage_per_case, s) for s in seeds]
+    out = {"seeds": seeds, "vague_dev_reminders": runs[0]["vague_dev_reminders"]}
+    for key in ("token_coverage", "type_coverage"):
+        vals = [r["coverage"][key] for r in runs]
+        out[key] = {"mean": float(np.mean(vals)), "min": min(vals), "max": max(vals)}
+    out["dev_reproduced_exactly"] = {"mean": float(np.mean([len(r["dev_reproduced_exactly"]) for r in runs]))}
+    for name in runs[0]["classifiers"]:
+        out[name] = {}
+        for key in HEADLINE:
+            vals = [r["classifiers"][name][key] for r in runs]
+            out[name][key] = {"mean": float(np.mean(vals)), "min": min(vals), "max": max(vals)}
+    return out
+
+
+def format_summary(s, seeds):
+    f = lambda d: f"{d['mean']:.3f} (min {d['min']:.3f}, max {d['max']:.3f})"  # noqa: E731
+    lines = [f"over generator seeds {','.join(map(str, seeds))} "
+             f"({s['vague_dev_reminders']} vague dev reminders):",
+             f"  dev token coverage:         {f(s['token_coverage'])}",
+             f"  dev distinct-word coverage: {f(s['type_coverage'])}",
+             f"  dev reminders reproduced exactly (mean): {s['dev_reproduced_exactly']['mean']:.1f}"]
+    for name in ("logistic_regression", "naive_bayes"):
+        lines.append(f"  {name}:")
+        for key in HEADLINE:
+            lines.append(f"    {key:40s} {f(s[name][key])}")
+    return "\n".join(lines)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description="Score the reminder grammar against human-written reminders.")
     ap.add_argument("--dev", default=default_dev_path(), help="TSV with columns case, reminder")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--seeds", help="comma-separated seeds: run each and print mean, min and max of the "
+                                    "headline numbers (e.g. 1,2,3,4,5)")
     ap.add_argument("--train-per-case", type=int, default=400)
     ap.add_argument("--coverage-per-case", type=int, default=200)
     ap.add_argument("--json", action="store_true", help="print the results as JSON")
     ap.add_argument("--show-errors", action="store_true", help="list the dev reminders classified wrongly")
+    ap.add_argument("--require-type-accuracy", type=float, metavar="A",
+                    help="exit 1 unless both classifiers reach type accuracy A on the dev set (a regression "
+                         "guard for grammar edits)")
+    ap.add_argument("--skip-if-missing", action="store_true",
+                    help="exit 77 (ctest's 'skipped') when the dev file does not exist")
     a = ap.parse_args(argv)
     try:
         if a.train_per_case < 1 or a.coverage_per_case < 1:
             raise ValueError("--train-per-case and --coverage-per-case must be >= 1")
+        if a.skip_if_missing and not os.path.exists(a.dev):
+            print(f"evaluate_on_dev.py: {a.dev} not found; skipped", file=sys.stderr)
+            return 77
         dev = read_reminders_tsv(a.dev, set(gen.CASE_IDS))
+        seeds = [int(x) for x in a.seeds.split(",")] if a.seeds else None
+        if seeds is not None:
+            summary = summarize_seeds(dev, a.train_per_case, a.coverage_per_case, seeds)
+            print(json.dumps(summary, indent=1) if a.json else format_summary(summary, seeds))
+            return 0
         r = evaluate(dev, a.train_per_case, a.coverage_per_case, a.seed, a.show_errors)
     except (OSError, ValueError) as e:
         print(f"evaluate_on_dev.py: error: {e}", file=sys.stderr)
@@ -327,6 +377,12 @@ def main(argv=None):
         print(json.dumps(r, indent=1))
     else:
         print_report(r)
+    if a.require_type_accuracy is not None:
+        worst = min(res["type_accuracy"] for res in r["classifiers"].values())
+        if worst < a.require_type_accuracy:
+            print(f"evaluate_on_dev.py: type accuracy {worst:.3f} < required {a.require_type_accuracy}",
+                  file=sys.stderr)
+            return 1
     return 0
 
 
