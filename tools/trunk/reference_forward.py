@@ -104,7 +104,7 @@ def main():
             times.append(time.perf_counter() - start)
         print(json.dumps({"engine": f"pytorch {torch.__version__}", "threads": torch.get_num_threads(),
                           "rounds": args.benchmark, "median_s": statistics.median(times),
-                          "min_s": min(times), "max_s": max(times)}))
+                          "min_s": min(times), "max_s": max(times), "times_s": times}))
         return
 
     if not args.out_dir or not args.images:

@@ -1,0 +1,17 @@
+# Benchmarks: every bench/<name>.cpp is its own executable <name> (run them from the source root). Speed
+# targets live here, never in the tests. Each links libh2rat, CLI11, nlohmann-json and Google Benchmark (use
+# what you need) and sees src/ (internal headers) and, with oneDNN, the backend define and library.
+find_package(benchmark REQUIRED)
+file(GLOB _h2rat_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${_h2rat_bench_sources})
+  get_filename_component(_name ${src} NAME_WE)
+  add_executable(${_name} ${src})
+  target_link_libraries(${_name} PRIVATE h2rat CLI11::CLI11 benchmark::benchmark nlohmann_json::nlohmann_json)
+  target_include_directories(${_name} PRIVATE ${H2RAT_SOURCE_DIR}/src)
+  target_compile_definitions(${_name} PRIVATE H2RAT_SOURCE_DIR="${H2RAT_SOURCE_DIR}")
+  if(H2RAT_WITH_ONEDNN)
+    target_link_libraries(${_name} PRIVATE h2rat_dnnl)
+    target_compile_definitions(${_name} PRIVATE H2RAT_WITH_ONEDNN=1)
+  endif()
+  h2rat_target_defaults(${_name})
+endforeach()
