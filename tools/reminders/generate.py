@@ -181,7 +181,9 @@ def _punctuate_and_case(text, grammar, rng):
 
 _SPACE_FIXES = [(re.compile(r"\s+"), " "), (re.compile(r"\s+([,.!?])"), r"\1"), (re.compile(r",+"), ","),
                 (re.compile(r"([,.!?]),"), r"\1"), (re.compile(r"^[\s,]+"), ""),
-                (re.compile(r"\b([Aa]) (?=[aeioAEIO])"), r"\1n ")]
+                (re.compile(r"\b([Aa]) (?=[aeioAEIO])"), r"\1n "),
+                # a slot ending in "instead" inside a frame that adds its own ("... instead of pushing it")
+                (re.compile(r"\binstead,? instead\b"), "instead")]
 
 
 def finish(raw, grammar, rng):
