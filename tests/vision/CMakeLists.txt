@@ -13,3 +13,9 @@ if(H2RAT_WITH_ONEDNN)
   # The tests see which backends this libh2rat offers (the library's own define is private).
   target_compile_definitions(vision_encoder_errors PRIVATE H2RAT_WITH_ONEDNN=1)
 endif()
+# h2rat_infer --dump-features and its exit codes, on the built binary (needs the trunk).
+if(TARGET h2rat_infer)
+  h2rat_add_gtest(NAME vision_infer_features SOURCES infer_features_test.cpp LABELS parity TIMEOUT 300)
+  target_compile_definitions(vision_infer_features PRIVATE H2RAT_INFER_BINARY="$<TARGET_FILE:h2rat_infer>")
+  add_dependencies(vision_infer_features h2rat_infer)
+endif()
