@@ -1,5 +1,7 @@
 #include "vision/onednn/int8_calibration.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -38,7 +40,8 @@ Status read_int8_calibration(const std::string& path, const std::string& trunk_s
       return Status::Error(StatusCode::bad_trunk, "%s: expected %d layers", path.c_str(), kVggConvCount);
     for (int i = 0; i < kVggConvCount; ++i) {
       c.layers.push_back(layers[i].at("name").get<std::string>());
-      const float m = layers[i].at("relu_output_max").get<float>();
+      const float m = layers[i].at("clip").get<float>();
+      c.observed_max[i] = layers[i].value("observed_max", 0.f);
       if (!std::isfinite(m) || m <= 0.f)
         return Status::Error(StatusCode::bad_trunk, "%s: layer %s has range %g (must be finite and > 0)",
                              path.c_str(), c.layers.back().c_str(), m);
@@ -57,14 +60,16 @@ Status write_int8_calibration(const std::string& path, const Int8Calibration& c)
     j["format"] = kCalibrationFormat;
     j["trunk_sha256"] = c.trunk_sha256;
     j["method"] =
-        "per conv: the largest ReLU output over the frames (fp32 oneDNN trunk, manifest preprocessing); the int8 "
-        "graph maps [0, max] to u8 [0, 255]; weights are quantized per output channel at load";
+        "per conv: the clip of its ReLU output that minimizes the u8 quantization's squared error over a "
+        "2048-bin histogram of the frames' activations (fp32 oneDNN trunk, manifest preprocessing); the int8 graph "
+        "maps [0, clip] to u8 [0, 255]; weights are quantized per output channel at load";
     j["frames"] = c.frames;
     j["images"] = c.images;
     nlohmann::json layers = nlohmann::json::array();
     for (int i = 0; i < kVggConvCount; ++i)
       layers.push_back({{"name", i < static_cast<int>(c.layers.size()) ? c.layers[i] : std::string()},
-                        {"relu_output_max", c.ranges.conv_output_max[i]}});
+                        {"clip", c.ranges.conv_output_max[i]},
+                        {"observed_max", c.observed_max[i]}});
     j["layers"] = layers;
     std::ofstream outf(path);
     if (!outf) return Status::Error(StatusCode::io_error, "cannot write %s", path.c_str());
@@ -75,6 +80,66 @@ Status write_int8_calibration(const std::string& path, const Int8Calibration& c)
     return Status::Error(StatusCode::internal, "writing %s: %s", path.c_str(), e.what());
   }
 }
+
+namespace {
+
+// Pass 1: the largest ReLU output of each conv over all frames.
+class MaxObserver final : public ActivationObserver {
+ public:
+  std::array<float, kVggConvCount> max{};
+  void observe(int conv, const float* data, size_t n) override {
+    float m = max[conv];
+    for (size_t i = 0; i < n; ++i) m = std::max(m, data[i]);
+    max[conv] = m;
+  }
+};
+
+// Pass 2: a histogram of each conv's positive outputs over [0, max] (exact zeros, most of a ReLU's output,
+// are exact in u8 too, so they are left out).
+constexpr int kBins = 2048;
+class HistogramObserver final : public ActivationObserver {
+ public:
+  explicit HistogramObserver(const std::array<float, kVggConvCount>& max) : max_(max) {
+    for (auto& h : counts) h.assign(kBins, 0);
+  }
+  std::array<std::vector<double>, kVggConvCount> counts;
+  void observe(int conv, const float* data, size_t n) override {
+    const float to_bin = max_[conv] > 0.f ? kBins / max_[conv] : 0.f;
+    std::vector<double>& h = counts[conv];
+    for (size_t i = 0; i < n; ++i)
+      if (data[i] > 0.f) h[std::min(kBins - 1, static_cast<int>(data[i] * to_bin))] += 1;
+  }
+
+ private:
+  std::array<float, kVggConvCount> max_;
+};
+
+// The clip c minimizing the expected squared error of u8 quantization over the histogram: values above c
+// lose (x - c)^2, values below get rounding noise (c / 255)^2 / 12. Plain max calibration lets a few rare
+// large activations spend most of the 255 levels; VGG's activations are heavy-tailed.
+float mse_optimal_clip(const std::vector<double>& counts, float max) {
+  if (max <= 0.f) return 1e-6f;
+  const double width = static_cast<double>(max) / kBins;
+  double best_error = -1, best_clip = max;
+  for (int j = kBins / 32; j < kBins; ++j) {
+    const double clip = (j + 1) * width;
+    double below = 0, clipped = 0;
+    for (int b = 0; b <= j; ++b) below += counts[b];
+    for (int b = j + 1; b < kBins; ++b) {
+      const double over = (b + 0.5) * width - clip;
+      clipped += counts[b] * over * over;
+    }
+    const double step = clip / 255.0;
+    const double error = clipped + below * step * step / 12.0;
+    if (best_error < 0 || error < best_error) {
+      best_error = error;
+      best_clip = clip;
+    }
+  }
+  return static_cast<float>(best_clip);
+}
+
+}  // namespace
 
 Status calibrate_int8(const EncoderOptions& options, const std::vector<std::string>& image_paths,
                       const std::string& frames_description, Int8Calibration& out,
@@ -93,20 +158,39 @@ Status calibrate_int8(const EncoderOptions& options, const std::vector<std::stri
     if (preprocessor.input_size() != kFrameSize)
       return Status::Error(StatusCode::bad_trunk, "the oneDNN trunk needs a %d input, the manifest says %d",
                            kFrameSize, preprocessor.input_size());
+    // Preprocess every frame once; both passes run the trunk on the same inputs.
+    const int n = static_cast<int>(image_paths.size());
+    std::vector<std::vector<float>> inputs;
+    for (const std::string& path : image_paths) {
+      const cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
+      if (image.empty()) return Status::Error(StatusCode::bad_image, "cannot read image %s", path.c_str());
+      std::vector<float> input(preprocessor.output_count());
+      if (Status st = preprocessor.run(image, input.data()); !st)
+        return Status::Error(st.code(), "%s: %s", path.c_str(), st.message());
+      inputs.push_back(std::move(input));
+    }
+    std::vector<float> features(kFeatureCount);
+    auto run_all = [&](ActivationObserver& observer, int pass) -> Status {
+      for (int i = 0; i < n; ++i) {
+        std::copy(inputs[i].begin(), inputs[i].end(), graph->input());
+        if (Status st = graph->run_observed(features.data(), observer); !st) return st;
+        if (progress) progress(pass * n + i + 1, 2 * n);
+      }
+      return Status::Ok();
+    };
+    MaxObserver maxima;
+    if (Status st = run_all(maxima, 0); !st) return st;
+    HistogramObserver histograms(maxima.max);
+    if (Status st = run_all(histograms, 1); !st) return st;
+
     Int8Calibration c;
     c.trunk_sha256 = manifest.sha256;
     c.frames = frames_description;
-    for (const VggConv& conv : convs) c.layers.push_back(conv.name);
-    std::vector<float> features(kFeatureCount);
-    const int n = static_cast<int>(image_paths.size());
-    for (int i = 0; i < n; ++i) {
-      const cv::Mat image = cv::imread(image_paths[i], cv::IMREAD_UNCHANGED);
-      if (image.empty()) return Status::Error(StatusCode::bad_image, "cannot read image %s", image_paths[i].c_str());
-      if (Status st = preprocessor.run(image, graph->input()); !st)
-        return Status::Error(st.code(), "%s: %s", image_paths[i].c_str(), st.message());
-      if (Status st = graph->run_recording_ranges(features.data(), c.ranges); !st) return st;
-      c.images.push_back(image_paths[i]);
-      if (progress) progress(i + 1, n);
+    c.images = image_paths;
+    for (int i = 0; i < kVggConvCount; ++i) {
+      c.layers.push_back(convs[i].name);
+      c.observed_max[i] = maxima.max[i];
+      c.ranges.conv_output_max[i] = mse_optimal_clip(histograms.counts[i], maxima.max[i]);
     }
     out = std::move(c);
     return Status::Ok();

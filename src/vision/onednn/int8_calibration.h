@@ -1,10 +1,10 @@
 // Static int8 scales for the oneDNN trunk: the file "<trunk>.int8-calibration.json" beside the trunk, written
 // by h2rat_calibrate (apps/h2rat_calibrate) and read when an encoder is opened with Precision::int8.
 //
-// What the file holds: for each of the 13 convolutions, the largest value its ReLU output takes over a set
-// of calibration frames (run through the fp32 oneDNN trunk with the manifest's preprocessing). The int8 graph
-// maps [0, max] of each activation to u8 [0, 255]; weights are quantized per output channel from their own
-// range at load, so they need no file. The file names the trunk's SHA-256, and a file made for another trunk
+// What the file holds: for each of the 13 convolutions, the clip of its ReLU output (the value u8 255 stands
+// for), chosen to minimize the squared quantization error over a histogram of its activations on a set of
+// calibration frames (run through the fp32 oneDNN trunk with the manifest's preprocessing), and the largest
+// value seen. Weights are quantized per output channel from their own range at load, so they need no file. The file names the trunk's SHA-256, and a file made for another trunk
 // is refused. Format: docs/benchmarks.md ("oneDNN trunk backend") and the writer below.
 //
 // The calibration frames should be the simulator's camera frames (what the encoder sees in use). Until the
@@ -12,6 +12,7 @@
 // in its "frames" field.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -29,7 +30,8 @@ struct Int8Calibration {
   std::string frames;                // where the calibration frames came from, in words
   std::vector<std::string> images;   // the files used
   std::vector<std::string> layers;   // conv names, in order
-  Int8Ranges ranges;
+  Int8Ranges ranges;                                 // the clips the int8 graph uses
+  std::array<float, kVggConvCount> observed_max{};  // the largest ReLU output seen (information)
 };
 
 // "<trunk_path>.int8-calibration.json"
@@ -40,8 +42,9 @@ Status read_int8_calibration(const std::string& path, const std::string& trunk_s
                              Int8Calibration& out) noexcept;
 Status write_int8_calibration(const std::string& path, const Int8Calibration& calibration) noexcept;
 
-// Runs the fp32 oneDNN trunk (options.trunk_path, threads) on every image and records each conv's ReLU
-// output maximum. progress(i, n) is called after each image. bad_image names an unreadable image.
+// Runs the fp32 oneDNN trunk (options.trunk_path, threads) twice over the images (maxima, then histograms)
+// and picks each conv's clip. progress(done, total) is called after each run. bad_image names an unreadable
+// image.
 Status calibrate_int8(const EncoderOptions& options, const std::vector<std::string>& image_paths,
                       const std::string& frames_description, Int8Calibration& out,
                       const std::function<void(int, int)>& progress) noexcept;

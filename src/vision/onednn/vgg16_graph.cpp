@@ -137,7 +137,7 @@ struct Vgg16Graph::Impl {
   void add_reorder(const std::string& name, const memory::desc& from, const memory::desc& to, float scale,
                    bool layout_only);
   void bind_memories();
-  Status execute(Int8Ranges* ranges) noexcept;
+  Status execute(ActivationObserver* observer) noexcept;
 };
 
 // Activation data type of conv `index` (its src and dst). In int8, conv1_1 stays fp32: its input is the signed
@@ -171,7 +171,11 @@ void Vgg16Graph::Impl::add_conv(const VggConv& conv, int index, memory::desc& cu
   const int oc = conv.out_channels, ic = conv.in_channels;
   const int hw = static_cast<int>(cur.dims()[2]);
   const memory::dims w_dims{oc, ic, 3, 3}, b_dims{oc}, strides{1, 1}, pad{1, 1};
-  const memory::desc dst_any(nchw_dims(oc, hw), act, tag::any);
+  // In int8 the last conv writes fp32 (dequantized by its output scale): pool5 is the product, so it keeps
+  // full resolution instead of 255 levels.
+  const bool last = index + 1 == kVggConvCount;
+  const dt dst_type = int8 && last ? dt::f32 : act;
+  const memory::desc dst_any(nchw_dims(oc, hw), dst_type, tag::any);
   const memory::desc w_any(w_dims, wei, tag::any), b_md(b_dims, dt::f32, tag::x);
 
   // int8 scales: activations are q = x * s (s = 255 / calibrated max); weights per output channel
@@ -182,7 +186,7 @@ void Vgg16Graph::Impl::add_conv(const VggConv& conv, int index, memory::desc& cu
   if (int8) {
     const float w_qmax = cpu.int8_vnni ? 127.f : 63.f;
     src_scale = kU8Max / std::max(ranges->conv_output_max[index - 1], 1e-6f);
-    const float dst_scale = kU8Max / std::max(ranges->conv_output_max[index], 1e-6f);
+    const float dst_scale = last ? 1.f : kU8Max / std::max(ranges->conv_output_max[index], 1e-6f);
     const size_t per_oc = static_cast<size_t>(ic) * 9;
     for (int c = 0; c < oc; ++c) {
       float m = 0.f;
@@ -287,9 +291,7 @@ void Vgg16Graph::Impl::build(const std::vector<VggConv>& convs, const Int8Ranges
   }
   // pool5 -> region-major [row][col][channel] floats (NHWC with N = 1), dequantized for int8.
   const memory::desc output_md(nchw_dims(kFeatureChannels, kGridSize), dt::f32, tag::nhwc);
-  const float out_scale =
-      precision == GraphPrecision::int8 ? std::max(ranges->conv_output_max[kVggConvCount - 1], 1e-6f) / kU8Max : 1.f;
-  add_reorder("output", cur, output_md, out_scale, /*layout_only=*/false);
+  add_reorder("output", cur, output_md, 1.f, /*layout_only=*/false);
   bind_memories();
 }
 
@@ -328,22 +330,18 @@ void Vgg16Graph::Impl::bind_memories() {
   }
 }
 
-Status Vgg16Graph::Impl::execute(Int8Ranges* ranges) noexcept {
+Status Vgg16Graph::Impl::execute(ActivationObserver* observer) noexcept {
   set_openmp_threads(threads);
   for (const Step& s : steps) {
     const dnnl_status_t st = dnnl_primitive_execute(s.primitive.get(), stream.get(), static_cast<int>(s.args.size()),
                                                     s.args.data());
     if (st != dnnl_success)
       return Status::Error(StatusCode::internal, "oneDNN failed in %s (status %d)", s.name.c_str(), static_cast<int>(st));
-    if (ranges != nullptr && s.conv_index >= 0) {
+    if (observer != nullptr && s.conv_index >= 0) {
       if (dnnl_stream_wait(stream.get()) != dnnl_success)
         return Status::Error(StatusCode::internal, "oneDNN stream failed after %s", s.name.c_str());
-      // Padding lanes of blocked layouts are zero and the ReLU output is >= 0, so a flat max is the max.
-      const float* p = static_cast<const float*>(s.dst.get_data_handle());
-      const size_t n = s.dst_md.get_size() / sizeof(float);
-      float m = 0.f;
-      for (size_t i = 0; i < n; ++i) m = std::max(m, p[i]);
-      ranges->conv_output_max[s.conv_index] = std::max(ranges->conv_output_max[s.conv_index], m);
+      observer->observe(s.conv_index, static_cast<const float*>(s.dst.get_data_handle()),
+                        s.dst_md.get_size() / sizeof(float));
     }
   }
   if (dnnl_stream_wait(stream.get()) != dnnl_success)
@@ -393,17 +391,22 @@ Status Vgg16Graph::run(float* features) noexcept {
   return impl_->execute(nullptr);
 }
 
-Status Vgg16Graph::run_recording_ranges(float* features, Int8Ranges& ranges) noexcept {
+Status Vgg16Graph::run_observed(float* features, ActivationObserver& observer) noexcept {
   if (impl_->precision != GraphPrecision::fp32)
     return Status::Error(StatusCode::invalid_argument, "calibration runs the fp32 graph");
   if (features == nullptr) return Status::Error(StatusCode::invalid_argument, "features is null");
   if (dnnl_memory_set_data_handle_v2(impl_->output_mem.get(), features, nullptr) != dnnl_success)
     return Status::Error(StatusCode::internal, "oneDNN rejected the feature buffer");
-  return impl_->execute(&ranges);
+  try {
+    return impl_->execute(&observer);
+  } catch (const std::exception& e) {
+    return Status::Error(StatusCode::internal, "calibration observer: %s", e.what());
+  }
 }
 
 GraphPrecision Vgg16Graph::precision() const noexcept { return impl_->precision; }
 const std::string& Vgg16Graph::isa() const noexcept { return impl_->cpu.isa; }
+int Vgg16Graph::primitive_count() const noexcept { return static_cast<int>(impl_->steps.size()); }
 int Vgg16Graph::layout_reorders() const noexcept { return impl_->layout_reorders; }
 
 std::string Vgg16Graph::describe() const {

@@ -25,9 +25,18 @@ struct CpuCapabilities {
 };
 CpuCapabilities cpu_capabilities() noexcept;
 
-// Static int8 scales: the largest value each conv's ReLU output takes over the calibration images.
+// Static int8 scales: for each conv, the value its ReLU output is clipped at when quantized to u8 (the
+// u8 code 255). Chosen by calibration (vision/onednn/int8_calibration.h).
 struct Int8Ranges {
   std::array<float, kVggConvCount> conv_output_max{};
+};
+
+// Sees every conv's ReLU output during an fp32 run (calibration): n floats in the primitive's blocked layout
+// (padding lanes are zero).
+class ActivationObserver {
+ public:
+  virtual ~ActivationObserver() = default;
+  virtual void observe(int conv_index, const float* data, size_t n) = 0;
 };
 
 class Vgg16Graph {
@@ -42,13 +51,14 @@ class Vgg16Graph {
   float* input() noexcept;
   // Runs the trunk on input() and writes the pool5 features region-major (196 x 512 floats).
   Status run(float* features) noexcept;
-  // fp32 only: like run(), and also records the largest ReLU output of every conv (for int8 calibration).
-  Status run_recording_ranges(float* features, Int8Ranges& ranges) noexcept;
+  // fp32 only: like run(), and shows every conv's ReLU output to the observer (for int8 calibration).
+  Status run_observed(float* features, ActivationObserver& observer) noexcept;
 
   GraphPrecision precision() const noexcept;
   const std::string& isa() const noexcept;
   // e.g. "conv1_1 jit:avx2 ..." one line per primitive, for benchmarks and bug reports.
   std::string describe() const;
+  int primitive_count() const noexcept;
   // Reorders between layers (0 when every primitive accepted its predecessor's layout).
   int layout_reorders() const noexcept;
 

@@ -57,7 +57,9 @@ Status take_conv_blobs(const cv::dnn::Layer& layer, const std::string& name, int
     return Status::Error(StatusCode::bad_trunk,
                          "trunk conv %s (conv #%d) does not have VGG16's %dx%dx3x3 float weights and %d biases",
                          name.c_str(), index + 1, out_channels, in_channels, out_channels);
-  conv.name = name;
+  // OpenCV names imported layers "onnx_node!<ONNX node name>"; keep the ONNX name.
+  const std::string prefix = "onnx_node!";
+  conv.name = name.rfind(prefix, 0) == 0 ? name.substr(prefix.size()) : name;
   conv.in_channels = in_channels;
   conv.out_channels = out_channels;
   conv.weight.assign(w.ptr<float>(), w.ptr<float>() + w.total());

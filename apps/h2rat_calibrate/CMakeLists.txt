@@ -1,0 +1,10 @@
+# h2rat_calibrate: int8 calibration of the oneDNN trunk (writes "<trunk>.int8-calibration.json").
+# It drives the oneDNN graph inside libh2rat, so it exists only in builds with that backend.
+if(NOT H2RAT_WITH_ONEDNN)
+  return()
+endif()
+add_executable(h2rat_calibrate main.cpp)
+target_include_directories(h2rat_calibrate PRIVATE ${H2RAT_SOURCE_DIR}/src)
+target_link_libraries(h2rat_calibrate PRIVATE h2rat CLI11::CLI11)
+h2rat_target_defaults(h2rat_calibrate)
+install(TARGETS h2rat_calibrate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,290 @@
+// Frame-encoding time of the VGG16 trunk on the oneDNN backend in each precision, beside OpenCV dnn fp32 (the
+// reference), on the same frames in the same run; with each engine's error against OpenCV dnn (relative L2
+// of pool5). bench/trunk_peers.sh runs it together with PyTorch and ONNX Runtime on the same inputs.
+//
+//   build-dir/bench/onednn_trunk_bench [--rounds 3] [--threads 2] [--images tests/vision/images] [--trunk T]
+//                                      [--json] [--dump-dir DIR]
+//
+// --dump-dir writes the preprocessed frames (inputs.f32: N x 3 x 448 x 448) and OpenCV dnn's features
+// (reference.f32: N x 196 x 512) so that other engines can be timed and checked on exactly the same numbers.
+// int8 uses the calibration beside the trunk when there is one, else calibrates on the benchmark's frames
+// (in a scratch folder) and says so. Run from the source root. Shared machines vary between runs: compare
+// engines only within one run.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/core/utils/logger.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
+
+#include "h2rat/vision.h"
+#include "trunk_bench_support.h"
+#include "vision/onednn/int8_calibration.h"
+#include "vision/onednn/vgg16_graph.h"
+#include "vision/preprocess.h"
+#include "vision/trunk_manifest.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using h2rat::bench::Timing;
+
+struct Row {
+  std::string engine, precision, note;
+  Timing per_frame;
+  double max_error = -1;  // relative L2 vs OpenCV dnn fp32, worst frame
+  bool ran = false;
+};
+
+double relative_l2(const std::vector<float>& a, const std::vector<float>& b) {
+  double num = 0, den = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const double d = static_cast<double>(a[i]) - b[i];
+    num += d * d;
+    den += static_cast<double>(b[i]) * b[i];
+  }
+  return std::sqrt(num / std::max(den, 1e-30));
+}
+
+std::vector<std::string> list_images(const std::string& where) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  if (fs::is_directory(where, ec)) {
+    for (const auto& e : fs::directory_iterator(where, ec)) {
+      const std::string ext = e.path().extension().string();
+      if (ext == ".png" || ext == ".jpg") out.push_back(e.path().string());
+    }
+    std::sort(out.begin(), out.end());
+  } else {
+    out.push_back(where);
+  }
+  return out;
+}
+
+// Encodes every frame `rounds` times after a warm-up pass, timing each encode; checks against the reference.
+Row time_encoder(h2rat::FrameEncoder& encoder, const std::string& label, const std::vector<cv::Mat>& frames,
+                 const std::vector<std::vector<float>>* reference, int rounds,
+                 std::vector<std::vector<float>>* features_out) {
+  Row row;
+  row.engine = label;
+  row.precision = h2rat::precision_name(encoder.info().precision);
+  std::vector<float> f(h2rat::kFeatureCount);
+  std::fprintf(stderr, "%s %s: warm-up...", label.c_str(), row.precision.c_str());
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (h2rat::Status st = encoder.encode(frames[i], f.data()); !st) {
+      row.note = st.message();
+      std::fprintf(stderr, " failed: %s\n", st.message());
+      return row;
+    }
+    if (reference) row.max_error = std::max(row.max_error, relative_l2(f, (*reference)[i]));
+    if (features_out) features_out->push_back(f);
+  }
+  for (int r = 0; r < rounds; ++r) {
+    std::fprintf(stderr, "\r%s %s: round %d/%d   ", label.c_str(), row.precision.c_str(), r + 1, rounds);
+    for (const cv::Mat& frame : frames) {
+      const auto start = std::chrono::steady_clock::now();
+      const bool ok = encoder.encode(frame, f.data()).ok();
+      row.per_frame.seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      if (!ok) return row;
+    }
+  }
+  std::fprintf(stderr, "\r%s %s: median %.3f s per frame\n", label.c_str(), row.precision.c_str(),
+               row.per_frame.median());
+  row.ran = true;
+  return row;
+}
+
+// int8 needs a calibration file beside the trunk. Without one, calibrate on these frames in a scratch folder
+// holding links to the trunk (the user's folder is left alone).
+std::string int8_trunk(const std::string& trunk, const std::string& sha, const std::vector<std::string>& images,
+                       int threads, std::string& note) {
+  h2rat::onednn::Int8Calibration existing;
+  if (h2rat::onednn::read_int8_calibration(h2rat::onednn::int8_calibration_path(trunk), sha, existing)) {
+    note = "calibration beside the trunk (" + existing.frames + ")";
+    return trunk;
+  }
+  const fs::path dir = fs::temp_directory_path() / ("h2rat-bench-int8-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path linked = dir / fs::path(trunk).filename();
+  std::error_code ec;
+  fs::create_symlink(fs::absolute(trunk), linked, ec);
+  fs::create_symlink(fs::absolute(trunk + ".manifest.json"), linked.string() + ".manifest.json", ec);
+  h2rat::EncoderOptions o;
+  o.trunk_path = linked.string();
+  o.threads = threads;
+  h2rat::onednn::Int8Calibration c;
+  std::fprintf(stderr, "int8: no calibration beside the trunk; calibrating on the %zu benchmark frames\n",
+               images.size());
+  if (h2rat::Status st = h2rat::onednn::calibrate_int8(o, images, "benchmark frames", c, nullptr); !st) {
+    note = st.message();
+    return "";
+  }
+  if (h2rat::Status st = h2rat::onednn::write_int8_calibration(h2rat::onednn::int8_calibration_path(o.trunk_path), c);
+      !st) {
+    note = st.message();
+    return "";
+  }
+  note = "calibrated on the benchmark frames";
+  return o.trunk_path;
+}
+
+bool write_floats(const fs::path& path, const std::vector<std::vector<float>>& rows) {
+  std::ofstream out(path, std::ios::binary);
+  for (const auto& r : rows) out.write(reinterpret_cast<const char*>(r.data()), r.size() * sizeof(float));
+  return static_cast<bool>(out);
+}
+
+int run(int rounds, int threads, const std::string& images_where, const std::string& trunk_request, bool json_output,
+        const std::string& dump_dir) {
+  std::string trunk;
+  if (h2rat::Status s = h2rat::find_trunk(trunk_request, trunk); !s) {
+    std::fprintf(stderr, "onednn_trunk_bench: %s\n", s.message());
+    return 5;
+  }
+  h2rat::TrunkManifest manifest;
+  if (h2rat::Status s = h2rat::read_trunk_manifest(trunk, manifest); !s) {
+    std::fprintf(stderr, "onednn_trunk_bench: %s\n", s.message());
+    return 5;
+  }
+  const std::vector<std::string> image_paths = list_images(images_where);
+  std::vector<cv::Mat> frames;
+  for (const std::string& p : image_paths) {
+    frames.push_back(cv::imread(p, cv::IMREAD_UNCHANGED));
+    if (frames.back().empty()) {
+      std::fprintf(stderr, "onednn_trunk_bench: cannot read %s\n", p.c_str());
+      return 3;
+    }
+  }
+  if (frames.empty()) {
+    std::fprintf(stderr, "onednn_trunk_bench: no images in %s\n", images_where.c_str());
+    return 3;
+  }
+  const h2rat::bench::Machine machine = h2rat::bench::describe_machine();
+  const h2rat::onednn::CpuCapabilities cpu = h2rat::onednn::cpu_capabilities();
+
+  auto open = [&](h2rat::Backend backend, h2rat::Precision precision, const std::string& path,
+                  std::unique_ptr<h2rat::FrameEncoder>& out) {
+    h2rat::EncoderOptions o;
+    o.trunk_path = path;
+    o.backend = backend;
+    o.precision = precision;
+    o.threads = threads;
+    return h2rat::FrameEncoder::open(o, out);
+  };
+
+  std::vector<Row> rows;
+  std::vector<std::vector<float>> reference;
+  {
+    std::unique_ptr<h2rat::FrameEncoder> encoder;
+    if (h2rat::Status s = open(h2rat::Backend::opencv, h2rat::Precision::fp32, trunk, encoder); !s) {
+      std::fprintf(stderr, "onednn_trunk_bench: %s\n", s.message());
+      return 5;
+    }
+    rows.push_back(time_encoder(*encoder, "OpenCV dnn " CV_VERSION, frames, nullptr, rounds, &reference));
+    if (!rows.back().ran) return 1;
+    rows.back().max_error = 0;
+  }
+  std::string kernels;
+  for (h2rat::Precision p : {h2rat::Precision::fp32, h2rat::Precision::bf16, h2rat::Precision::int8}) {
+    std::string path = trunk, note;
+    if (p == h2rat::Precision::int8) path = int8_trunk(trunk, manifest.sha256, image_paths, threads, note);
+    std::unique_ptr<h2rat::FrameEncoder> encoder;
+    const h2rat::Status s = path.empty() ? h2rat::Status::Error(h2rat::StatusCode::unsupported, "%s", note.c_str())
+                                         : open(h2rat::Backend::onednn, p, path, encoder);
+    if (!s) {
+      Row skipped;
+      skipped.engine = "oneDNN " + cpu.isa;
+      skipped.precision = h2rat::precision_name(p);
+      skipped.note = s.message();
+      std::fprintf(stderr, "oneDNN %s: not run: %s\n", skipped.precision.c_str(), s.message());
+      rows.push_back(skipped);
+      continue;
+    }
+    rows.push_back(time_encoder(*encoder, "oneDNN " + cpu.isa, frames, &reference, rounds, nullptr));
+    rows.back().note = note;
+  }
+
+  if (!dump_dir.empty()) {
+    fs::create_directories(dump_dir);
+    h2rat::FramePreprocessor preprocessor(manifest.preprocessing);
+    std::vector<std::vector<float>> inputs;
+    for (const cv::Mat& f : frames) {
+      inputs.emplace_back(preprocessor.output_count());
+      if (!preprocessor.run(f, inputs.back().data())) return 3;
+    }
+    if (!write_floats(fs::path(dump_dir) / "inputs.f32", inputs) ||
+        !write_floats(fs::path(dump_dir) / "reference.f32", reference)) {
+      std::fprintf(stderr, "onednn_trunk_bench: cannot write to %s\n", dump_dir.c_str());
+      return 4;
+    }
+  }
+
+  const double opencv_median = rows.front().per_frame.median();
+  if (json_output) {
+    nlohmann::json j;
+    j["cpu"] = machine.cpu;
+    j["simd"] = machine.simd;
+    j["onednn_isa"] = cpu.isa;
+    j["logical_cpus"] = machine.logical_cpus;
+    j["load_average"] = machine.load_average;
+    j["threads"] = threads;
+    j["frames"] = image_paths;
+    j["rounds"] = rounds;
+    j["trunk_sha256"] = manifest.sha256;
+    j["results"] = nlohmann::json::array();
+    for (const Row& r : rows) {
+      nlohmann::json e{{"engine", r.engine}, {"precision", r.precision}, {"ran", r.ran}, {"note", r.note}};
+      if (r.ran) {
+        e["median_s"] = r.per_frame.median();
+        e["min_s"] = r.per_frame.min();
+        e["max_s"] = r.per_frame.max();
+        e["max_rel_l2_vs_opencv"] = r.max_error;
+        e["speedup_vs_opencv_fp32"] = opencv_median / r.per_frame.median();
+      }
+      j["results"].push_back(e);
+    }
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  std::printf("VGG16 trunk (pool5), %zu frames x %d rounds, %d thread(s), encode() incl. preprocessing\n",
+              frames.size(), rounds, threads);
+  std::printf("CPU: %s (%s), oneDNN ISA %s; 1-min load average at start %.1f\n", machine.cpu.c_str(),
+              machine.simd.c_str(), cpu.isa.c_str(), machine.load_average);
+  std::printf("\n| engine | precision | median s/frame | range | x OpenCV fp32 | rel L2 vs OpenCV | note |\n"
+              "|---|---|---|---|---|---|---|\n");
+  for (const Row& r : rows) {
+    if (!r.ran) {
+      std::printf("| %s | %s | - | - | - | - | not run: %s |\n", r.engine.c_str(), r.precision.c_str(), r.note.c_str());
+      continue;
+    }
+    std::printf("| %s | %s | %.3f | %.3f-%.3f | %.2f | %.2g | %s |\n", r.engine.c_str(), r.precision.c_str(),
+                r.per_frame.median(), r.per_frame.min(), r.per_frame.max(), opencv_median / r.per_frame.median(),
+                r.max_error, r.note.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Time the oneDNN trunk backend in each precision beside OpenCV dnn fp32 (same frames, same run)"};
+  int rounds = 3, threads = 2;
+  std::string images = "tests/vision/images", trunk, dump_dir;
+  bool json_output = false;
+  app.add_option("--rounds", rounds, "Timed passes over the frames per engine")->check(CLI::Range(1, 1000));
+  app.add_option("--threads", threads, "Threads for every engine")->check(CLI::PositiveNumber);
+  app.add_option("--images", images, "An image, or a folder of .png/.jpg frames");
+  app.add_option("--trunk", trunk, "The trunk ONNX (default: the usual search)");
+  app.add_option("--dump-dir", dump_dir, "Write inputs.f32 and reference.f32 here for other engines");
+  app.add_flag("--json", json_output, "Print one JSON object instead of the table");
+  CLI11_PARSE(app, argc, argv);
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
+  return run(rounds, threads, images, trunk, json_output, dump_dir);
+}
