@@ -1,0 +1,396 @@
+// h2rat_eval: scores a model on a dataset directory (docs/dataset-format.md) the way issue 7 defines it:
+// type accuracy and the 4x4 confusion, the paper's attention-transfer measure (P-R over tau, accuracy at
+// tau = 0.5, per type), with the border filter off and on, against a uniform and an all-objects reference map.
+//
+//   h2rat_eval DIR [--model M.safetensors] [--split test|train|all] [--features TAG | --encode]
+//                  [--backend B --precision P --threads N --trunk T.onnx] [--border-ring R]
+//                  [--plot PR.png] [--json] [--reminders FILE.tsv [--frames-per-reminder N]]
+//
+// Features: the cache DIR/features/<tag> made with the model's trunk (the one matching --backend/--precision
+// when given), else the frames are encoded now with the engine's FrameEncoder.
+// Reminders: DIR/pairs.tsv (made by tools/train/make_pairs.py when missing), or with --reminders every
+// reminder of FILE.tsv (columns case, reminder) on the frames of its case in DIR.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/core/utils/logger.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "attention_metric.h"
+#include "dataset.h"
+#include "h2rat/h2rat.h"
+#include "h2rat/vision.h"
+#include "pr_plot.h"
+#include "progress.h"
+
+namespace {
+
+using h2rat::Status;
+using h2rat::StatusCode;
+using json = nlohmann::json;
+using namespace h2rat_data;
+using namespace h2rat_eval;
+
+struct Options {
+  std::string dir, model = "models/h2rat-jaco.safetensors", split = "test", features, trunk;
+  std::string backend = "auto", precision = "auto", plot, reminders;
+  int threads = 0, border_ring = -1, frames_per_reminder = 0;
+  bool encode = false, json_out = false, allow_mismatch = false;
+};
+
+int fail(const Status& s) {
+  std::fprintf(stderr, "h2rat_eval: %s\n", s.message());
+  return s.code() == StatusCode::invalid_argument || s.code() == StatusCode::not_found ? 2 : 1;
+}
+
+std::string tools_dir() {
+  if (const char* env = std::getenv("H2RAT_TOOLS")) return env;
+  return H2RAT_TOOLS_DIR;
+}
+
+// Where the features of a frame come from: the cache, or the encoder run now.
+class FeatureSource {
+ public:
+  Status open(const Options& o, const h2rat::Model& model, const std::vector<std::string>& frames) {
+    const bool explicit_encoder = o.backend != "auto" || o.precision != "auto";
+    if (!o.features.empty()) return open_cache(o, model, o.features, frames);
+    if (o.encode || explicit_encoder) {
+      if (Status s = open_encoder(o, model); !s) return s;
+      if (o.encode) return Status::Ok();
+      const std::string tag = std::string(h2rat::backend_name(encoder_->info().backend)) + "-" +
+                              h2rat::precision_name(encoder_->info().precision);
+      if (open_cache(o, model, tag, frames)) encoder_.reset();
+      return Status::Ok();
+    }
+    for (const std::string& tag : cache_tags(o.dir))  // any cache of the model's trunk that holds every frame
+      if (open_cache(o, model, tag, frames)) return Status::Ok();
+    return open_encoder(o, model);
+  }
+  Status features(const std::string& dir, const std::string& frame, float* out) {
+    if (!encoder_) return cache_.read(frame, out);
+    cv::Mat image;
+    try {
+      image = cv::imread(dir + "/" + frame, cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception& e) {
+      return Status::Error(StatusCode::bad_image, "%s: %s", frame.c_str(), e.err.c_str());
+    }
+    if (image.empty()) return Status::Error(StatusCode::bad_image, "%s/%s: missing or not an image", dir.c_str(),
+                                            frame.c_str());
+    return encoder_->encode(image, out);
+  }
+  std::string describe() const {
+    if (!encoder_) return "cache " + cache_.info().tag + " (" + cache_.info().isa + ")";
+    const h2rat::EncoderInfo& i = encoder_->info();
+    return std::string("encoder ") + h2rat::backend_name(i.backend) + "-" + h2rat::precision_name(i.precision) +
+           " (" + i.isa + ")";
+  }
+
+ private:
+  Status open_cache(const Options& o, const h2rat::Model& model, const std::string& tag,
+                    const std::vector<std::string>& frames) {
+    if (Status s = cache_.open(o.dir, tag); !s) return s;
+    if (cache_.info().trunk_sha256 != model.trunk_sha256() && !o.allow_mismatch)
+      return Status::Error(StatusCode::trunk_mismatch, "cache %s was made with trunk %.12s..., the model was "
+                           "trained on %.12s...", tag.c_str(), cache_.info().trunk_sha256.c_str(),
+                           model.trunk_sha256().c_str());
+    for (const std::string& f : frames)
+      if (!cache_.has(f))
+        return Status::Error(StatusCode::not_found, "cache %s lacks frame %s: run h2rat_extract %s", tag.c_str(),
+                             f.c_str(), o.dir.c_str());
+    return Status::Ok();
+  }
+  Status open_encoder(const Options& o, const h2rat::Model& model) {
+    h2rat::EncoderOptions eo;
+    eo.trunk_path = o.trunk;
+    eo.threads = o.threads;
+    h2rat::parse_backend(o.backend, eo.backend);
+    h2rat::parse_precision(o.precision, eo.precision);
+    if (Status s = h2rat::FrameEncoder::open(eo, encoder_); !s) return s;
+    return h2rat::check_trunk(model, *encoder_, o.allow_mismatch);
+  }
+
+  FeatureCacheReader cache_;
+  std::unique_ptr<h2rat::FrameEncoder> encoder_;
+};
+
+// One evaluation condition (border off or on): the confusion and the attention metric.
+struct Condition {
+  int border = 0;
+  Confusion confusion;
+  AttentionMetric attention;
+};
+
+json summary_json(const AttentionSummary& s) {
+  return {{"attention_accuracy", s.accuracy()}, {"precision", s.precision[kTauHalf]},
+          {"recall", s.recall[kTauHalf]}, {"samples", s.samples}};
+}
+
+json condition_json(const Condition& c) {
+  const AttentionSummary all = c.attention.overall();
+  json j = {{"border", c.border}, {"type_accuracy", c.confusion.accuracy()}, {"attention_accuracy", all.accuracy()},
+            {"precision", all.precision[kTauHalf]}, {"recall", all.recall[kTauHalf]}};
+  json per_type = json::object(), confusion = json::array();
+  for (int t = 0; t < h2rat::kNumTypes; ++t) {
+    const AttentionSummary& s = c.attention.type_summary(t);
+    json row = json::array();
+    for (int p = 0; p < h2rat::kNumTypes; ++p) row.push_back(c.confusion.count(t, p));
+    confusion.push_back(row);
+    if (s.samples == 0) continue;
+    json e = summary_json(s);
+    e["type_accuracy"] = c.confusion.type_accuracy(t);
+    per_type[h2rat::type_name(static_cast<h2rat::AbnormalType>(t))] = e;
+  }
+  j["per_type"] = per_type;
+  j["confusion"] = confusion;
+  return j;
+}
+
+json reference_json(const AttentionMetric& m) {
+  json j = summary_json(m.overall());
+  json per_type = json::object();
+  for (int t = 0; t < h2rat::kNumTypes; ++t)
+    if (m.type_summary(t).samples > 0)
+      per_type[h2rat::type_name(static_cast<h2rat::AbnormalType>(t))] = summary_json(m.type_summary(t));
+  j["per_type"] = per_type;
+  return j;
+}
+
+json curve_json(const AttentionMetric& m) {
+  json j = json::object();
+  auto one = [](const AttentionSummary& s) {
+    return json{{"precision", std::vector<double>(s.precision.begin(), s.precision.end())},
+                {"recall", std::vector<double>(s.recall.begin(), s.recall.end())}};
+  };
+  j["overall"] = one(m.overall());
+  for (int t = 0; t < h2rat::kNumTypes; ++t)
+    if (m.type_summary(t).samples > 0) j[h2rat::type_name(static_cast<h2rat::AbnormalType>(t))] = one(m.type_summary(t));
+  return j;
+}
+
+void print_condition(const char* title, const Condition& c) {
+  const AttentionSummary all = c.attention.overall();
+  std::printf("%s (border ring %d): type accuracy %.4f, attention accuracy %.4f (P %.4f, R %.4f)\n", title, c.border,
+              c.confusion.accuracy(), all.accuracy(), all.precision[kTauHalf], all.recall[kTauHalf]);
+  std::printf("  %-24s %6s %8s %9s %7s %7s   confusion (rows truth, cols predicted)\n", "type", "n", "type acc",
+              "attn acc", "P", "R");
+  for (int t = 0; t < h2rat::kNumTypes; ++t) {
+    const AttentionSummary& s = c.attention.type_summary(t);
+    std::printf("  %-24s %6d %8.4f %9.4f %7.4f %7.4f  ", h2rat::type_name(static_cast<h2rat::AbnormalType>(t)),
+                c.confusion.type_total(t), c.confusion.type_accuracy(t), s.accuracy(), s.precision[kTauHalf],
+                s.recall[kTauHalf]);
+    for (int p = 0; p < h2rat::kNumTypes; ++p) std::printf(" %5d", c.confusion.count(t, p));
+    std::printf("\n");
+  }
+}
+
+Status build_pairs(const Options& o, const std::vector<Sample>& samples, const std::vector<bool>& selected,
+                   std::vector<Pair>& pairs) {
+  pairs.clear();
+  if (o.reminders.empty()) {
+    std::vector<Pair> all;
+    if (Status s = load_pairs(o.dir, samples, tools_dir(), all); !s) return s;
+    for (Pair& p : all)
+      if (selected[p.sample]) pairs.push_back(std::move(p));
+    return Status::Ok();
+  }
+  std::vector<std::pair<std::string, std::string>> rows;
+  if (Status s = load_reminders_by_case(o.reminders, rows); !s) return s;
+  std::set<std::string> missing;
+  for (const auto& [case_id, reminder] : rows) {
+    int used = 0;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      if (!selected[i] || samples[i].case_id != case_id) continue;
+      if (o.frames_per_reminder > 0 && used >= o.frames_per_reminder) break;
+      pairs.push_back(Pair{i, "reminders-file", reminder});
+      ++used;
+    }
+    if (used == 0) missing.insert(case_id);
+  }
+  if (!missing.empty())
+    return Status::Error(StatusCode::invalid_argument, "%s: case %s has no frame in %s (split %s)",
+                         o.reminders.c_str(), missing.begin()->c_str(), o.dir.c_str(), o.split.c_str());
+  return Status::Ok();
+}
+
+int run(const Options& o) {
+  if (o.dir.empty()) {
+    std::fprintf(stderr,
+                 "h2rat_eval: --reminders without DIR would render fresh frames of each case with the simulator "
+                 "(h2rat_sim generate/render, issue 6), which is not available yet. Until it is, render or "
+                 "collect frames on unseen seeds into a dataset directory and run: h2rat_eval DIR --split all "
+                 "--reminders %s\n",
+                 o.reminders.c_str());
+    return 3;
+  }
+  std::shared_ptr<const h2rat::Model> model;
+  if (Status s = h2rat::Model::load(o.model, model); !s) return fail(s);
+  std::vector<Sample> samples;
+  if (Status s = load_index(o.dir, samples); !s) return fail(s);
+  std::vector<bool> selected(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) selected[i] = o.split == "all" || samples[i].split == o.split;
+  std::vector<Pair> pairs;
+  if (Status s = build_pairs(o, samples, selected, pairs); !s) return fail(s);
+  if (pairs.empty())
+    return fail(Status::Error(StatusCode::invalid_argument, "%s: no reminder-frame pairs in split %s", o.dir.c_str(),
+                              o.split.c_str()));
+  // Group the pairs by frame: each frame is encoded (V, W_I V) once for all its reminders.
+  std::map<std::string, std::vector<std::size_t>> by_frame;
+  std::vector<std::string> frame_order;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    Sample& s = samples[pairs[k].sample];
+    if (s.attention.empty())
+      if (Status st = load_truth(o.dir, s); !st) return fail(st);
+    auto [it, fresh] = by_frame.try_emplace(s.frame);
+    if (fresh) frame_order.push_back(s.frame);
+    it->second.push_back(k);
+  }
+  FeatureSource source;
+  if (Status s = source.open(o, *model, frame_order); !s) return fail(s);
+
+  Condition off, on;
+  off.border = 0;
+  on.border = o.border_ring >= 0 ? o.border_ring : (model->default_border() > 0 ? model->default_border() : 1);
+  const int primary_border = model->default_border();
+  AttentionMetric uniform, objects;
+  bool objects_available = true;
+  std::array<float, h2rat::kNumRegions> uniform_attention{}, objects_attention{};
+  uniform_map(uniform_attention.data());
+
+  h2rat::Workspace ws(model);
+  h2rat::EncodedFrame frame(model);
+  h2rat::Assessment a;
+  std::vector<float> features(h2rat::kFeatureCount);
+  int skipped = 0;
+  std::string first_skip;
+  h2rat_progress::Bar bar("evaluating", pairs.size(), "pairs");
+  std::size_t done = 0;
+  for (const std::string& f : frame_order) {
+    if (Status s = source.features(o.dir, f, features.data()); !s) return fail(s);
+    if (Status s = ws.encode(features.data(), features.size(), frame); !s) return fail(s);
+    for (std::size_t k : by_frame[f]) {
+      const Sample& s = samples[pairs[k].sample];
+      bool usable = true;
+      for (Condition* c : {&off, &on}) {
+        h2rat::AssessOptions opt;
+        opt.border = c->border;
+        if (Status st = ws.assess(frame, pairs[k].reminder, a, opt); !st) {
+          usable = false;  // e.g. a reminder with no word at all: reported, not scored
+          if (first_skip.empty()) first_skip = pairs[k].reminder + ": " + st.message();
+          break;
+        }
+        c->confusion.add(s.type, a.type);
+        c->attention.add(s.type, s.attention.data(), a.attention.data());
+      }
+      if (!usable) {
+        ++skipped;
+      } else {
+        uniform.add(s.type, s.attention.data(), uniform_attention.data());
+        std::vector<std::array<int, 4>> boxes;
+        for (const Box& b : s.objects) boxes.push_back(b.box);
+        if (s.has_objects && all_objects_map(boxes, objects_attention.data()))
+          objects.add(s.type, s.attention.data(), objects_attention.data());
+        else
+          objects_available = false;
+      }
+      bar.update(++done);
+    }
+  }
+  bar.finish();
+  if (skipped) std::fprintf(stderr, "h2rat_eval: %d pairs not scored (first: %s)\n", skipped, first_skip.c_str());
+  const Condition& primary = primary_border == on.border ? on : off;
+
+  if (!o.plot.empty()) {
+    static const int colors[4][3] = {{200, 90, 30}, {40, 140, 40}, {30, 30, 200}, {160, 40, 160}};
+    std::vector<Curve> curves;
+    for (int t = 0; t < h2rat::kNumTypes; ++t) {
+      Curve c{h2rat::type_name(static_cast<h2rat::AbnormalType>(t)), primary.attention.type_summary(t), {}, false};
+      for (int i = 0; i < 3; ++i) c.color_bgr[i] = colors[t][i];
+      curves.push_back(c);
+    }
+    curves.push_back(Curve{"all types", primary.attention.overall(), {0, 0, 0}, false});
+    if (objects_available) curves.push_back(Curve{"ref: all objects", objects.overall(), {150, 150, 150}, true});
+    curves.push_back(Curve{"ref: uniform", uniform.overall(), {120, 120, 120}, true});
+    char title[200];
+    std::snprintf(title, sizeof title, "H2R-AT attention transfer, %zu pairs, split %s, border %d", pairs.size() - skipped,
+                  o.split.c_str(), primary.border);
+    if (Status s = draw_pr_curves(o.plot, title, curves); !s) return fail(s);
+  }
+
+  if (o.json_out) {
+    json j = condition_json(primary);
+    j["border_filter"] = {{"off", condition_json(off)}, {"on", condition_json(on)}};
+    j["reference"] = {{"uniform", reference_json(uniform)},
+                      {"all_objects", objects_available ? reference_json(objects) : json(nullptr)}};
+    std::vector<double> taus;
+    for (int k = 0; k < kTauSteps; ++k) taus.push_back(tau_at(k));
+    j["pr_curve"] = {{"tau", taus}, {"per_type", curve_json(primary.attention)}};
+    j["pairs"] = pairs.size() - skipped;
+    j["skipped_pairs"] = skipped;
+    j["frames"] = frame_order.size();
+    j["split"] = o.split;
+    j["features"] = source.describe();
+    j["model"] = o.model;
+    std::printf("%s\n", j.dump(1).c_str());
+    return 0;
+  }
+  std::printf("h2rat_eval %s: split %s, %zu pairs on %zu frames, features from %s, model %s\n", o.dir.c_str(),
+              o.split.c_str(), pairs.size() - skipped, frame_order.size(), source.describe().c_str(), o.model.c_str());
+  print_condition("border filter off", off);
+  print_condition("border filter on ", on);
+  const AttentionSummary u = uniform.overall();
+  std::printf("reference uniform map:     attention accuracy %.4f (P %.4f, R %.4f)\n", u.accuracy(),
+              u.precision[kTauHalf], u.recall[kTauHalf]);
+  if (objects_available) {
+    const AttentionSummary b = objects.overall();
+    std::printf("reference all-objects map: attention accuracy %.4f (P %.4f, R %.4f)\n", b.accuracy(),
+                b.precision[kTauHalf], b.recall[kTauHalf]);
+  } else {
+    std::printf("reference all-objects map: unavailable (the truth lacks 'objects' boxes)\n");
+  }
+  if (!o.plot.empty()) std::printf("P-R curves: %s\n", o.plot.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
+  CLI::App app{"Scores an H2R-AT model on a dataset directory (type accuracy, attention transfer, references)"};
+  Options o;
+  app.add_option("DIR", o.dir, "Dataset directory (docs/dataset-format.md)");
+  app.add_option("--model", o.model, "Model file (h2rat safetensors)");
+  app.add_option("--split", o.split, "Which samples: test (default), train or all")
+      ->check(CLI::IsMember({"test", "train", "all"}));
+  app.add_option("--features", o.features, "Use this feature cache of DIR/features (e.g. onednn-bf16)");
+  app.add_flag("--encode", o.encode, "Encode the frames now instead of reading a cache");
+  app.add_option("--trunk", o.trunk, "The VGG16 trunk ONNX (default: $H2RAT_TRUNK, then third_party_weights/)");
+  app.add_option("--backend", o.backend, "Trunk backend: auto, opencv or onednn")
+      ->check(CLI::IsMember({"auto", "opencv", "onednn"}));
+  app.add_option("--precision", o.precision, "Trunk precision: auto, fp32, bf16 or int8")
+      ->check(CLI::IsMember({"auto", "fp32", "bf16", "int8"}));
+  app.add_option("--threads", o.threads, "Threads for the trunk (0 = all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--border-ring", o.border_ring, "Ring width for the 'border filter on' condition (default: the "
+                 "model's default, or 1 when that is 0)")->check(CLI::Range(0, 6));
+  app.add_option("--plot", o.plot, "Write the P-R curves over tau to this PNG");
+  app.add_flag("--json", o.json_out, "Print the results as JSON");
+  app.add_option("--reminders", o.reminders, "Score every reminder of this TSV (columns case, reminder) on the "
+                 "frames of its case");
+  app.add_option("--frames-per-reminder", o.frames_per_reminder, "With --reminders: at most N frames per reminder "
+                 "(0 = all)")->check(CLI::NonNegativeNumber);
+  app.add_flag("--allow-trunk-mismatch", o.allow_mismatch, "Evaluate even if the features come from another trunk");
+  app.set_version_flag("--version", std::string("h2rat_eval ") + h2rat::version());
+  CLI11_PARSE(app, argc, argv);
+  if (o.dir.empty() && o.reminders.empty()) {
+    std::fprintf(stderr, "h2rat_eval: give a dataset directory (see --help)\n");
+    return 2;
+  }
+  return run(o);
+}

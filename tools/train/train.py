@@ -1,0 +1,298 @@
+#!/usr/bin/python3
+"""Trains the H2R-AT head on a dataset directory's cached features and exports an h2rat model file.
+
+    /usr/bin/python3 tools/train/train.py DIR --out models/NAME.safetensors [--features onednn-bf16]
+        [--kl 1.0] [--epochs 40] [--patience 6] [--seed 1] [--threads 2]
+
+DIR is in the layout of docs/dataset-format.md, with features cached by `h2rat_extract DIR`. Only the train
+split is read: a part of it (whole scene seeds, --val-fraction) is held out for early stopping; the test split
+is never opened. The vocabulary is built from the training reminders (h2rat_py.text, the engine's tokenizer).
+Loss: cross-entropy on the type; with --kl W, plus W x KL(truth || layer-2 attention), the truth map
+normalised to sum 1. Adam, fixed seeds, the best validation epoch is exported (score = (type accuracy +
+attention accuracy) / 2 on the validation part). The file carries the vocabulary, the trunk SHA-256 of the
+features and the training details (data, command, recipe, metrics) in its metadata; a JSON report with the
+per-epoch history is written beside it (<out>.training.json).
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import random
+import sys
+import time
+
+import numpy as np
+
+_HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, _HERE)
+sys.path.insert(0, os.path.dirname(_HERE))
+import dataset  # noqa: E402
+import metrics  # noqa: E402
+
+
+def parse_args(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    ap.add_argument("directory", help="dataset directory (docs/dataset-format.md)")
+    ap.add_argument("--out", required=True, help="model file to write (.safetensors)")
+    ap.add_argument("--features", help="feature cache tag in DIR/features (default: the only one there)")
+    ap.add_argument("--kl", type=float, default=0.0, help="weight of the KL supervision of the layer-2 attention "
+                    "by the truth map (0 = off)")
+    ap.add_argument("--kl-layer1", type=float, default=0.0, help="same for layer 1 (0 = off)")
+    ap.add_argument("--epochs", type=int, default=40, help="maximum epochs")
+    ap.add_argument("--patience", type=int, default=6, help="stop after this many epochs without a better score")
+    ap.add_argument("--batch", type=int, default=64)
+    ap.add_argument("--lr", type=float, default=2e-3)
+    ap.add_argument("--weight-decay", type=float, default=0.0)
+    ap.add_argument("--embed", type=int, default=64, help="word embedding width")
+    ap.add_argument("--hidden", type=int, default=256, help="LSTM hidden width = width of V and u")
+    ap.add_argument("--attention", type=int, default=128, help="attention hidden width")
+    ap.add_argument("--min-count", type=int, default=2, help="words seen fewer times in training become <unk>")
+    ap.add_argument("--word-dropout", type=float, default=0.05,
+                    help="chance that a training token is replaced by <unk> (robustness to unknown words)")
+    ap.add_argument("--border", type=int, default=0, help="border ring stored as the model's default (0 = off)")
+    ap.add_argument("--val-fraction", type=float, default=0.15, help="part of the train split held out")
+    ap.add_argument("--per-sample", type=int, default=dataset.DEFAULT_PER_SAMPLE,
+                    help="reminders per sample when pairs.tsv must be made")
+    ap.add_argument("--pair-seed", type=int, default=dataset.DEFAULT_PAIR_SEED)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--threads", type=int, default=2, help="torch threads")
+    ap.add_argument("--note", default="", help="free text stored in the metadata (e.g. 'synthetic test data')")
+    args = ap.parse_args(argv)
+    if args.epochs < 1 or args.patience < 1 or args.batch < 1 or not 0 < args.val_fraction < 1:
+        ap.error("epochs, patience and batch must be >= 1 and val-fraction in (0, 1)")
+    return args
+
+
+def split_validation(samples, fraction, seed):
+    """Holds out whole scene seeds (or whole samples when there is no seed) of the train split."""
+    groups = sorted({(s.scenario, s.seed) if s.seed is not None else ("id", s.id) for s in samples}, key=str)
+    rng = random.Random(f"h2rat-val:{seed}")
+    rng.shuffle(groups)
+    n_val = max(1, int(round(fraction * len(groups))))
+    if n_val >= len(groups):
+        raise dataset.DatasetError("the train split has too few scene seeds to hold some out for validation")
+    val = set(groups[:n_val])
+    key = lambda s: (s.scenario, s.seed) if s.seed is not None else ("id", s.id)  # noqa: E731
+    return [s for s in samples if key(s) not in val], [s for s in samples if key(s) in val]
+
+
+def sha256_of(path):
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+class Pairs:
+    """Tensors of one part (fit or validation): token ids, lengths, frame rows, types, truth maps."""
+
+    def __init__(self, torch, directory, samples, pairs, vocabulary, cache):
+        from h2rat_py import text
+        index = {w: i for i, w in enumerate(vocabulary)}
+        by_id = {s.id: s for s in samples}
+        frames = sorted({s.frame for s in samples})
+        frame_pos = {f: i for i, f in enumerate(frames)}
+        rows = cache.rows_for(frames)
+        order = np.argsort(rows)  # read the memmap in file order
+        feats = np.empty((len(frames), dataset.REGIONS, dataset.CHANNELS), np.float16)
+        feats[order] = cache.rows[rows[order]]
+        self.features = torch.from_numpy(feats)
+        truth = {s.id: dataset.load_truth(directory, s)["attention"] for s in samples}
+        ids, lengths, frame_of, types, maps, skipped = [], [], [], [], [], 0
+        for sid, _, reminder in pairs:
+            if sid not in by_id:
+                continue
+            toks = text.tokenize(reminder)
+            if not toks:
+                skipped += 1
+                continue
+            s = by_id[sid]
+            ids.append(text.encode(toks, index))
+            lengths.append(len(toks))
+            frame_of.append(frame_pos[s.frame])
+            types.append(s.type_index)
+            maps.append(truth[sid] / truth[sid].sum())
+        if not ids:
+            raise dataset.DatasetError("no usable reminder-frame pairs in this part of the train split")
+        T = max(lengths)
+        padded = np.zeros((len(ids), T), np.int64)
+        for i, seq in enumerate(ids):
+            padded[i, :len(seq)] = seq
+        self.ids = torch.from_numpy(padded)
+        self.lengths = torch.tensor(lengths, dtype=torch.int64)
+        self.frame = torch.tensor(frame_of, dtype=torch.int64)
+        self.types = torch.tensor(types, dtype=torch.int64)
+        self.truth = torch.from_numpy(np.stack(maps).astype(np.float32))
+        self.skipped = skipped
+
+    def __len__(self):
+        return len(self.types)
+
+    def rms(self):
+        """Root mean square of the features (the scale they are trained at; folded into W_i at export)."""
+        sample = self.features[:: max(1, len(self.features) // 256)].float()
+        return float(sample.pow(2).mean().sqrt())
+
+    def batch(self, idx, scale=1.0):
+        T = int(self.lengths[idx].max())
+        return (self.ids[idx, :T], self.lengths[idx], self.features[self.frame[idx]].float() * scale,
+                self.types[idx], self.truth[idx])
+
+
+def evaluate(torch, net, part, border, scale, batch=256):
+    net.eval()
+    probs, maps = [], []
+    with torch.no_grad():
+        for start in range(0, len(part), batch):
+            idx = torch.arange(start, min(start + batch, len(part)))
+            ids, lengths, feats, _, _ = part.batch(idx, scale)
+            out = net(ids, lengths, feats, border)
+            probs.append(out["probabilities"])
+            maps.append(out["attention"][1])
+    predicted = torch.cat(probs).argmax(-1).numpy()
+    attention = torch.cat(maps).numpy()
+    labels = part.types.numpy()
+    summary = metrics.attention_summary(part.truth.numpy(), attention, labels)
+    return {"type_accuracy": metrics.type_accuracy(predicted, labels), "attention_accuracy": summary["accuracy"],
+            "precision": summary["precision"], "recall": summary["recall"]}
+
+
+def train(args):
+    import torch
+    import torch.nn.functional as F
+    from h2rat_py import model as h2m
+    from h2rat_py import text
+
+    torch.set_num_threads(args.threads)
+    random.seed(args.seed)
+    np.random.seed(args.seed)
+    torch.manual_seed(args.seed)
+    started = time.time()
+
+    samples = dataset.load_index(args.directory)
+    pairs = dataset.load_or_make_pairs(args.directory, samples, args.per_sample, args.pair_seed)
+    train_samples = [s for s in samples if s.split == "train"]
+    if not train_samples:
+        raise dataset.DatasetError(f"{args.directory}: no samples with split 'train'")
+    fit_samples, val_samples = split_validation(train_samples, args.val_fraction, args.seed)
+    train_ids = {s.id for s in train_samples}
+    train_pairs = [p for p in pairs if p[0] in train_ids]
+    vocabulary = text.build_vocabulary([r for _, _, r in train_pairs], min_count=args.min_count)
+    cache = dataset.FeatureCache.open(args.directory, args.features)
+    fit = Pairs(torch, args.directory, fit_samples, train_pairs, vocabulary, cache)
+    val = Pairs(torch, args.directory, val_samples, train_pairs, vocabulary, cache)
+    print(f"train.py: {len(fit)} training pairs ({len(fit_samples)} frames), {len(val)} validation pairs "
+          f"({len(val_samples)} frames), vocabulary {len(vocabulary)} words, features {cache.tag}"
+          + (f", {fit.skipped + val.skipped} pairs without tokens skipped" if fit.skipped + val.skipped else ""),
+          file=sys.stderr)
+
+    # Raw pool5 values reach the hundreds and would saturate tanh(W_i F + b_i) at the start. Training on F / rms
+    # and exporting W_i / rms gives the engine, which feeds raw F, exactly the trained function.
+    rms = fit.rms()
+    scale = 1.0 / rms if rms > 0 else 1.0
+    net = h2m.H2RAT(vocab_size=len(vocabulary), embed_dim=args.embed, hidden_dim=args.hidden,
+                    attention_dim=args.attention)
+    optimiser = torch.optim.Adam(net.parameters(), lr=args.lr, weight_decay=args.weight_decay)
+    generator = torch.Generator().manual_seed(args.seed)
+    best, best_state, best_epoch, history, stale = -1.0, None, 0, [], 0
+    for epoch in range(1, args.epochs + 1):
+        net.train()
+        t0 = time.time()
+        order = torch.randperm(len(fit), generator=generator)
+        total, total_ce, total_kl, steps = 0.0, 0.0, 0.0, 0
+        for start in range(0, len(fit), args.batch):
+            idx = order[start:start + args.batch]
+            ids, lengths, feats, types, truth = fit.batch(idx, scale)
+            if args.word_dropout > 0:
+                drop = (torch.rand(ids.shape, generator=generator) < args.word_dropout) & (ids > 0)
+                ids = torch.where(drop, torch.full_like(ids, text.UNK_ID), ids)
+            out = net(ids, lengths, feats, args.border)
+            ce = F.cross_entropy(out["logits"], types)
+            loss = ce
+            kl = torch.zeros(())
+            for weight, layer in ((args.kl, 1), (args.kl_layer1, 0)):
+                if weight > 0:
+                    log_p = torch.log(out["attention"][layer].clamp_min(1e-12))
+                    term = F.kl_div(log_p, truth, reduction="batchmean")
+                    kl = kl + weight * term
+            loss = loss + kl
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+            total += float(loss)
+            total_ce += float(ce)
+            total_kl += float(kl)
+            steps += 1
+        v = evaluate(torch, net, val, args.border, scale)
+        score = (v["type_accuracy"] + v["attention_accuracy"]) / 2
+        history.append({"epoch": epoch, "loss": total / steps, "cross_entropy": total_ce / steps,
+                        "kl": total_kl / steps, "seconds": round(time.time() - t0, 2), **{f"val_{k}": round(x, 5)
+                        for k, x in v.items()}, "val_score": round(score, 5)})
+        print(f"epoch {epoch:3d}  loss {total / steps:.4f} (ce {total_ce / steps:.4f} kl {total_kl / steps:.4f})  "
+              f"val type {v['type_accuracy']:.4f} attention {v['attention_accuracy']:.4f}  "
+              f"{time.time() - t0:.1f} s", file=sys.stderr, flush=True)
+        if score > best + 1e-6:
+            best, best_epoch, stale = score, epoch, 0
+            best_state = {k: t.detach().clone() for k, t in net.state_dict().items()}
+        else:
+            stale += 1
+            if stale >= args.patience:
+                print(f"train.py: no better validation score for {args.patience} epochs; stopping", file=sys.stderr)
+                break
+    net.load_state_dict(best_state)
+    final_val = evaluate(torch, net, val, args.border, scale)
+    with torch.no_grad():
+        net.image_proj.weight.mul_(scale)
+    check = evaluate(torch, net, val, args.border, 1.0)
+    if abs(check["type_accuracy"] - final_val["type_accuracy"]) > 0.02:
+        raise RuntimeError("folding the feature scale into W_i changed the answers: a bug")
+    seconds = time.time() - started
+
+    details = {
+        "training.data": json.dumps({
+            "directory": os.path.basename(os.path.abspath(args.directory)),
+            "index_sha256": sha256_of(os.path.join(args.directory, "index.jsonl")),
+            "pairs_sha256": sha256_of(os.path.join(args.directory, "pairs.tsv")),
+            "features": cache.tag, "features_isa": cache.meta.get("isa", ""),
+            "train_frames": len(fit_samples), "validation_frames": len(val_samples),
+            "train_pairs": len(fit), "validation_pairs": len(val)}),
+        "training.command": "/usr/bin/python3 tools/train/train.py " + " ".join(sys.argv[1:]),
+        "training.recipe": json.dumps({
+            "loss": "cross_entropy" + (f" + {args.kl} * KL(truth || layer-2 attention)" if args.kl > 0 else "")
+            + (f" + {args.kl_layer1} * KL(truth || layer-1 attention)" if args.kl_layer1 > 0 else ""),
+            "optimiser": "Adam", "lr": args.lr, "weight_decay": args.weight_decay, "batch": args.batch,
+            "epochs_max": args.epochs, "patience": args.patience, "best_epoch": best_epoch,
+            "epochs_run": len(history), "word_dropout": args.word_dropout, "min_count": args.min_count,
+            "val_fraction": args.val_fraction, "seed": args.seed, "threads": args.threads,
+            "border": args.border, "feature_rms": round(rms, 4), "torch": torch.__version__, "seconds": round(seconds, 1)}),
+        "training.metrics": json.dumps({"validation": {k: round(x, 5) for k, x in final_val.items()}}),
+    }
+    if args.note:
+        details["training.note"] = args.note
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    h2m.save_model(args.out, net, vocabulary, trunk_sha256=cache.meta["trunk_sha256"], border=args.border,
+                   metadata=details)
+    with open(args.out + ".training.json", "w") as f:
+        json.dump({k: (json.loads(v) if v[:1] in "{[" else v) for k, v in details.items()} | {"history": history},
+                  f, indent=1)
+    print(f"train.py: wrote {args.out} (best epoch {best_epoch} of {len(history)}; validation type accuracy "
+          f"{final_val['type_accuracy']:.4f}, attention accuracy {final_val['attention_accuracy']:.4f}) in "
+          f"{seconds:.1f} s")
+    return 0
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    try:
+        return train(args)
+    except (dataset.DatasetError, ValueError) as e:
+        print(f"train.py: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
