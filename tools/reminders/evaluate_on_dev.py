@@ -321,8 +321,10 @@ def summarize_seeds(dev, train_per_case, coverage_per_case, seeds):
     out["dev_reproduced_exactly"] = {"mean": float(np.mean([len(r["dev_reproduced_exactly"]) for r in runs]))}
     for name in runs[0]["classifiers"]:
         out[name] = {}
-        for key in HEADLINE:
+        for key in HEADLINE + ("type_accuracy_vague",):
             vals = [r["classifiers"][name][key] for r in runs]
+            if None in vals:  # no vague reminder in this set
+                continue
             out[name][key] = {"mean": float(np.mean(vals)), "min": min(vals), "max": max(vals)}
     return out
 
@@ -336,8 +338,9 @@ def format_summary(s, seeds):
              f"  dev reminders reproduced exactly (mean): {s['dev_reproduced_exactly']['mean']:.1f}"]
     for name in ("logistic_regression", "naive_bayes"):
         lines.append(f"  {name}:")
-        for key in HEADLINE:
-            lines.append(f"    {key:40s} {f(s[name][key])}")
+        for key in HEADLINE + ("type_accuracy_vague",):
+            if key in s[name]:
+                lines.append(f"    {key:40s} {f(s[name][key])}")
     return "\n".join(lines)
 
 
