@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -48,14 +49,25 @@ inline Machine describe_machine() {
   return m;
 }
 
+// Process CPU time (all threads): on a shared, overloaded machine wall time mostly measures the other users;
+// CPU time per frame is what the engine itself spent.
+inline double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+inline double median_of(std::vector<double> s) {
+  std::sort(s.begin(), s.end());
+  const std::size_t n = s.size();
+  return n == 0 ? 0 : (n % 2 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]));
+}
+
 struct Timing {
-  std::vector<double> seconds;
-  double median() const {
-    std::vector<double> s = seconds;
-    std::sort(s.begin(), s.end());
-    const std::size_t n = s.size();
-    return n == 0 ? 0 : (n % 2 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]));
-  }
+  std::vector<double> seconds;      // wall
+  std::vector<double> cpu_seconds;  // process CPU time, all threads
+  double cpu_median() const { return median_of(cpu_seconds); }
+  double median() const { return median_of(seconds); }
   double min() const { return seconds.empty() ? 0 : *std::min_element(seconds.begin(), seconds.end()); }
   double max() const { return seconds.empty() ? 0 : *std::max_element(seconds.begin(), seconds.end()); }
 };
@@ -68,9 +80,11 @@ Timing time_rounds(const std::string& label, int rounds, F&& f) {
   f();
   for (int i = 0; i < rounds; ++i) {
     std::fprintf(stderr, "\r%s: round %d/%d   ", label.c_str(), i + 1, rounds);
+    const double cpu_start = process_cpu_seconds();
     const auto start = std::chrono::steady_clock::now();
     f();
     t.seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    t.cpu_seconds.push_back(process_cpu_seconds() - cpu_start);
   }
   std::fprintf(stderr, "\r%s: median %.3f s over %d rounds\n", label.c_str(), t.median(), rounds);
   return t;
@@ -103,6 +117,7 @@ inline bool time_pytorch(const std::string& h5, const std::string& manifest, int
     const nlohmann::json j = nlohmann::json::parse(text.substr(text.rfind('{')));
     engine = j.at("engine").get<std::string>();
     out.seconds = j.at("times_s").get<std::vector<double>>();
+    out.cpu_seconds = j.at("cpu_times_s").get<std::vector<double>>();
   } catch (const std::exception& e) {
     error = std::string("cannot parse reference_forward.py output: ") + e.what() + ": " + text;
     return false;

@@ -78,12 +78,12 @@ int run(int rounds, const std::vector<int>& thread_counts, const std::string& im
     }
   }
 
-  // Ratio: OpenCV's median over PyTorch's at the same thread count (> 1: OpenCV is slower).
-  auto pytorch_median = [&](int threads) {
+  // Ratios: OpenCV's median over PyTorch's at the same thread count (> 1: OpenCV is slower), wall and CPU.
+  auto pytorch_row = [&](int threads) -> const Row* {
     for (const Row& r : rows) {
-      if (r.threads == threads && r.engine.rfind("PyTorch", 0) == 0) return r.timing.median();
+      if (r.threads == threads && r.engine.rfind("PyTorch", 0) == 0) return &r;
     }
-    return 0.0;
+    return nullptr;
   };
   if (json_output) {
     nlohmann::json j;
@@ -95,7 +95,8 @@ int run(int rounds, const std::vector<int>& thread_counts, const std::string& im
     j["rounds"] = rounds;
     for (const Row& r : rows) {
       j["results"].push_back({{"engine", r.engine}, {"threads", r.threads}, {"median_s", r.timing.median()},
-                              {"min_s", r.timing.min()}, {"max_s", r.timing.max()}});
+                              {"min_s", r.timing.min()}, {"max_s", r.timing.max()},
+                              {"cpu_median_s", r.timing.cpu_median()}});
     }
     std::printf("%s\n", j.dump(2).c_str());
     return 0;
@@ -103,14 +104,17 @@ int run(int rounds, const std::vector<int>& thread_counts, const std::string& im
   std::printf("VGG16 trunk (pool5), one 448x448 frame, %d rounds after a warm-up\n", rounds);
   std::printf("CPU: %s, %d logical CPUs, %s; 1-min load average at start %.1f\n", machine.cpu.c_str(),
               machine.logical_cpus, machine.simd.c_str(), machine.load_average);
-  std::printf("\n| engine | threads | median s | range s | OpenCV / PyTorch |\n|---|---|---|---|---|\n");
+  std::printf("\n| engine | threads | wall median s | wall range s | CPU s per frame | OpenCV / PyTorch wall | "
+              "OpenCV / PyTorch CPU |\n|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
-    const double torch = pytorch_median(r.threads);
-    const bool is_cv = r.engine.rfind("OpenCV", 0) == 0;
-    char ratio[32] = "";
-    if (is_cv && torch > 0) std::snprintf(ratio, sizeof(ratio), "%.2f", r.timing.median() / torch);
-    std::printf("| %s | %d | %.3f | %.3f-%.3f | %s |\n", r.engine.c_str(), r.threads, r.timing.median(),
-                r.timing.min(), r.timing.max(), ratio);
+    const Row* torch = pytorch_row(r.threads);
+    char wall_ratio[32] = "", cpu_ratio[32] = "";
+    if (r.engine.rfind("OpenCV", 0) == 0 && torch && torch->timing.median() > 0) {
+      std::snprintf(wall_ratio, sizeof(wall_ratio), "%.2f", r.timing.median() / torch->timing.median());
+      std::snprintf(cpu_ratio, sizeof(cpu_ratio), "%.2f", r.timing.cpu_median() / torch->timing.cpu_median());
+    }
+    std::printf("| %s | %d | %.3f | %.3f-%.3f | %.3f | %s | %s |\n", r.engine.c_str(), r.threads,
+                r.timing.median(), r.timing.min(), r.timing.max(), r.timing.cpu_median(), wall_ratio, cpu_ratio);
   }
   return 0;
 }

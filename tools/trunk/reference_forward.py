@@ -97,14 +97,16 @@ def main():
         size = p["input_size"]
         x = torch.from_numpy(np.random.default_rng(0).uniform(-120, 140, (1, 3, size, size)).astype(np.float32))
         net(x)
-        times = []
+        times, cpu_times = [], []
         for _ in range(args.benchmark):
-            start = time.perf_counter()
+            start, cpu_start = time.perf_counter(), time.process_time()
             net(x)
             times.append(time.perf_counter() - start)
+            cpu_times.append(time.process_time() - cpu_start)
         print(json.dumps({"engine": f"pytorch {torch.__version__}", "threads": torch.get_num_threads(),
                           "rounds": args.benchmark, "median_s": statistics.median(times),
-                          "min_s": min(times), "max_s": max(times), "times_s": times}))
+                          "min_s": min(times), "max_s": max(times), "times_s": times,
+                          "cpu_times_s": cpu_times}))
         return
 
     if not args.out_dir or not args.images:
