@@ -138,69 +138,77 @@ SceneLayout make_factory(std::uint32_t seed) {
   L.objects.push_back(make_table("workbench", {0.30, 0.0}, {0.92, 1.7}, top, 0.05,
                                  rng.jitter(Vector3f(0.42f, 0.44f, 0.46f), 0.05), Vector3f(0.16f, 0.26f, 0.50f), 0.07));
 
-  const Conveyor conveyor{0.50 + rng.uniform(-0.01, 0.01), top + 0.065, 0.17, 0.80};
+  const Conveyor conveyor{0.46 + rng.uniform(-0.005, 0.005), top + 0.065, 0.17, 0.80};
   L.objects.push_back(make_conveyor(conveyor, top));
 
   // Bins on the bench in front of the conveyor; which side is red varies with the seed.
   const bool red_on_right = rng.coin();
-  const Vector3d bin_outer(0.20, 0.19, 0.12);
+  const Vector3d bin_outer(0.15, 0.20, 0.12);  // x: depth towards the conveyor
   const double bin_wall = 0.008;
-  const Vector3d red_xy(0.20 + rng.uniform(-0.01, 0.01), (red_on_right ? -1 : 1) * (0.37 + rng.uniform(-0.02, 0.02)), top);
-  const Vector3d green_xy(0.20 + rng.uniform(-0.01, 0.01), (red_on_right ? 1 : -1) * (0.37 + rng.uniform(-0.02, 0.02)), top);
-  L.objects.push_back(make_bin("red_bin", at(red_xy.x(), red_xy.y(), top, rng.uniform(-0.08, 0.08)), bin_outer,
+  const Vector3d red_xy(0.165 + rng.uniform(-0.005, 0.005), (red_on_right ? -1 : 1) * (0.37 + rng.uniform(-0.02, 0.02)), top);
+  const Vector3d green_xy(0.165 + rng.uniform(-0.005, 0.005), (red_on_right ? 1 : -1) * (0.37 + rng.uniform(-0.02, 0.02)), top);
+  L.objects.push_back(make_bin("red_bin", at(red_xy.x(), red_xy.y(), top, rng.uniform(-0.03, 0.03)), bin_outer,
                                bin_wall, rng.jitter(Vector3f(0.70f, 0.05f, 0.04f), 0.06)));
-  L.objects.push_back(make_bin("green_bin", at(green_xy.x(), green_xy.y(), top, rng.uniform(-0.08, 0.08)), bin_outer,
+  L.objects.push_back(make_bin("green_bin", at(green_xy.x(), green_xy.y(), top, rng.uniform(-0.03, 0.03)), bin_outer,
                                bin_wall, rng.jitter(Vector3f(0.06f, 0.50f, 0.10f), 0.06)));
 
   // Gears on the belt: 3..6, one defective, no two overlapping, leaving one stretch of belt empty (for
-  // "reaches into an empty part of the bench"), all within the arm's 0.3..0.6 m.
-  const int count = rng.integer(3, 6);
-  const int defective = rng.integer(0, count - 1);
-  const double empty_y = (rng.coin() ? 1 : -1) * 0.27;
-  const Vector3f metal = kGearMetals[rng.integer(0, 3)];
-  struct Placed {
-    Vector3d centre;
-    double radius;
+  // "reaches into an empty part of the bench"), all within the arm's 0.3..0.6 m. Sizes are drawn first and
+  // placed largest first (rejection sampling with a fixed number of draws, so the layout stays a pure function
+  // of the seed); with five or six gears only the two smaller sizes are used so that they fit.
+  // The camera is drawn first so that no gear hides behind the arm's base column as the camera sees it.
+  L.camera = robot_camera(rng, Vector3d(-0.55, 0.55, top + 0.88), Vector3d(0.42, -0.04, top + 0.0), 54.0 * kPi / 180);
+  const Eigen::Vector2d eye_xy = L.camera.pose().translation().head<2>();
+  const Eigen::Vector2d base_xy = L.arm_base.translation().head<2>();
+  auto behind_base = [&](const Vector3d& c, double r) {
+    const Eigen::Vector2d d = c.head<2>() - eye_xy;
+    const double t = std::clamp((base_xy - eye_xy).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    return (eye_xy + t * d - base_xy).norm() < 0.05 + r + 0.03;  // link_base radius ~0.045
   };
-  std::vector<Placed> placed;
-  int good_index = 0;
-  for (int i = 0; i < count; ++i) {
-    const meshes::GearMesh& mesh = meshes::kGears[rng.integer(0, 2)];
-    const double scale = rng.uniform(0.93, 1.05), r = mesh.tip_radius * scale;
-    // Rejection sampling with a fixed number of draws keeps the layout a pure function of the seed.
-    Vector3d centre(conveyor.cx, 0, conveyor.belt_top);
-    bool ok = false;
-    for (int attempt = 0; attempt < 400 && !ok; ++attempt) {
-      const double x_room = conveyor.belt_half_width - r - 0.045;  // finger room from the rails
-      centre.x() = conveyor.cx + rng.uniform(-x_room, x_room);
-      centre.y() = rng.uniform(-0.36, 0.36);
-      const double reach = std::hypot(centre.x(), centre.y());
-      ok = reach > 0.30 + r && reach < 0.60 - 0.5 * r && std::abs(centre.y() - empty_y) > 0.08 + r;
-      for (const Placed& p : placed) ok = ok && (p.centre - centre).head<2>().norm() > p.radius + r + 0.05;
-    }
-    if (!ok) break;  // no room left on the belt: fewer gears (still >= 3, see the test on many seeds)
-    placed.push_back({centre, r});
-    const bool is_defective = i == defective;
-    const std::string name = is_defective ? "gear_defective" : "gear_" + std::to_string(++good_index);
-    L.objects.push_back(make_gear(name, mesh, is_defective, scale,
-                                  at(centre.x(), centre.y(), centre.z(), rng.uniform(-kPi, kPi)),
-                                  rng.jitter(metal, 0.05)));
-    L.places.push_back({is_defective ? "defective_gear_start" : name + "_start", centre, r,
-                        is_defective ? "the defective gear's bottom centre at the start" : "a good gear at the start"});
+  const int wanted = rng.integer(3, 6);
+  const double empty_y = (rng.coin() ? 1 : -1) * 0.29;
+  const Vector3f metal = kGearMetals[rng.integer(0, 3)];
+  struct Draft {
+    const meshes::GearMesh* mesh;
+    double scale, radius;
+    Vector3d centre;
+  };
+  std::vector<Draft> drafts;
+  for (int i = 0; i < wanted; ++i) {
+    const meshes::GearMesh& mesh = meshes::kGears[rng.integer(0, wanted >= 5 ? 1 : 2)];
+    const double scale = rng.uniform(0.93, 1.05);
+    drafts.push_back({&mesh, scale, mesh.tip_radius * scale, Vector3d::Zero()});
   }
-  if (!L.has_object("gear_defective")) {
-    // The draw above ran out of room before the defective gear's turn: make the last gear the defective one.
-    for (auto it = L.objects.rbegin(); it != L.objects.rend(); ++it) {
-      if (it->name.rfind("gear_", 0) != 0) continue;
-      const std::string old_name = it->name;
-      it->name = "gear_defective";
-      std::string& file = it->visuals[0].shape.mesh_path;
-      file.replace(file.size() - 4, 4, "_missing.obj");
-      for (Place& p : L.places) {
-        if (p.name == old_name + "_start") p.name = "defective_gear_start", p.meaning = "the defective gear's bottom centre at the start";
+  std::stable_sort(drafts.begin(), drafts.end(), [](const Draft& a, const Draft& b) { return a.radius > b.radius; });
+  std::vector<Draft> placed;
+  for (Draft d : drafts) {
+    bool ok = false;
+    for (int attempt = 0; attempt < 1200 && !ok; ++attempt) {
+      if (attempt == 600) {  // no room for this size: try the smallest gear instead
+        d.mesh = &meshes::kGears[0];
+        d.scale = 0.93;
+        d.radius = d.mesh->tip_radius * d.scale;
       }
-      break;
+      const double r = d.radius;
+      const double x_room = conveyor.belt_half_width - r - 0.045;  // finger room from the rails
+      d.centre = Vector3d(conveyor.cx + rng.uniform(-x_room, x_room), rng.uniform(-0.40, 0.40), conveyor.belt_top);
+      const double reach = d.centre.head<2>().norm();
+      ok = reach > 0.30 + r && reach < 0.60 - 0.5 * r && std::abs(d.centre.y() - empty_y) > 0.05 + r &&
+           !behind_base(d.centre, r);
+      for (const Draft& p : placed) ok = ok && (p.centre - d.centre).head<2>().norm() > p.radius + r + 0.04;
     }
+    if (ok) placed.push_back(d);
+  }
+  const int defective = rng.integer(0, static_cast<int>(placed.size()) - 1);
+  for (int i = 0; i < static_cast<int>(placed.size()); ++i) {
+    const Draft& d = placed[static_cast<size_t>(i)];
+    const bool is_defective = i == defective;
+    const std::string name = is_defective ? "gear_defective" : "gear_" + std::to_string(i + (i < defective ? 1 : 0));
+    L.objects.push_back(make_gear(name, *d.mesh, is_defective, d.scale,
+                                  at(d.centre.x(), d.centre.y(), d.centre.z(), rng.uniform(-kPi, kPi)),
+                                  rng.jitter(metal, 0.05)));
+    L.places.push_back({is_defective ? "defective_gear_start" : name + "_start", d.centre, d.radius,
+                        is_defective ? "the defective gear's bottom centre at the start" : "a good gear at the start"});
   }
 
   L.objects.push_back(make_machine(1.85, 0.95 + rng.uniform(-0.1, 0.1), rng.jitter(Vector3f(0.75f, 0.45f, 0.05f), 0.08)));
@@ -226,7 +234,6 @@ SceneLayout make_factory(std::uint32_t seed) {
   L.lighting.fill_direction = Vector3f(-L.lighting.key_direction.x(), -L.lighting.key_direction.y(), 0.4f).normalized();
   L.lighting.specular = 0.3f;  // metal parts
 
-  L.camera = robot_camera(rng, Vector3d(-0.62, 0.30, top + 0.88), Vector3d(0.45, 0.0, top + 0.0), 54.0 * kPi / 180);
   return L;
 }
 

@@ -224,8 +224,8 @@ SceneLayout make_kitchen(std::uint32_t seed) {
   int empty_color = rng.integer(0, 4);
   if (empty_color >= water_color) ++empty_color;  // the two cups never look alike
   const Vector3d water_cup(0.36 + rng.uniform(-0.03, 0.03), -0.27 + rng.uniform(-0.04, 0.04), top);
-  const Vector3d empty_cup(0.30 + rng.uniform(-0.03, 0.03), 0.27 + rng.uniform(-0.04, 0.03), top);
-  const Vector3d bottle(0.43 + rng.uniform(-0.02, 0.03), 0.38 + rng.uniform(-0.03, 0.03), top);
+  const Vector3d empty_cup(0.27 + rng.uniform(-0.03, 0.03), 0.22 + rng.uniform(-0.03, 0.03), top);
+  const Vector3d bottle(0.42 + rng.uniform(-0.02, 0.02), 0.36 + rng.uniform(-0.03, 0.03), top);
   const Vector3d plate(0.55 + rng.uniform(-0.02, 0.02), py - 0.06 + rng.uniform(-0.03, 0.03), top);
   L.objects.push_back(make_cup("water_cup", water_cup.x(), water_cup.y(), top, rng.jitter(kCupColors[water_color], 0.05), true));
   L.objects.push_back(make_cup("empty_cup", empty_cup.x(), empty_cup.y(), top, rng.jitter(kCupColors[empty_color], 0.05), false));
