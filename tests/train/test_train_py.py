@@ -1,0 +1,183 @@
+#!/usr/bin/python3
+"""Unit tests of the training tools (tools/train): dataset layout parsing, the reminder resolution rules,
+the metric, the synthetic generator's truth, and the trainer's feature-scale folding. Run by ctest with
+Debian's /usr/bin/python3 (numpy, torch)."""
+import json
+import os
+import shutil
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(ROOT, "tools", "train"))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+
+import dataset  # noqa: E402
+import make_synthetic_dataset as synth  # noqa: E402
+import metrics  # noqa: E402
+
+
+def sample_line(sid, split="train", seed=1, case="K-A1", typ="wrong_action", **extra):
+    obj = {"id": sid, "case": case, "type": typ, "split": split, "seed": seed, "frame": f"frames/{sid}.png",
+           "attention": [1.0] + [0.0] * 195}
+    obj.update(extra)
+    return json.dumps(obj)
+
+
+class TempDir(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="h2rat_train_test_")
+
+    def tearDown(self):
+        shutil.rmtree(self.dir)
+
+    def write(self, name, text):
+        with open(os.path.join(self.dir, name), "w", encoding="utf-8") as f:
+            f.write(text)
+
+
+class IndexTest(TempDir):
+    def test_reads_valid_index(self):
+        self.write("index.jsonl", sample_line("a") + "\n\n" + sample_line("b", "test", 2) + "\n")
+        s = dataset.load_index(self.dir)
+        self.assertEqual([x.id for x in s], ["a", "b"])
+        self.assertEqual(s[1].split, "test")
+        self.assertEqual(s[0].type_index, 0)
+
+    def test_errors_name_the_line(self):
+        cases = {
+            "duplicate": sample_line("a") + "\n" + sample_line("a", seed=2),
+            "seed in both splits": sample_line("a") + "\n" + sample_line("b", "test", 1),
+            "bad split": sample_line("a", "val"),
+            "bad type": sample_line("a", typ="wrong_colour"),
+            "path escape": json.dumps({**json.loads(sample_line("a")), "frame": "../x.png"}),
+            "truth and attention": json.dumps({**json.loads(sample_line("a")), "truth": "t.json"}),
+            "short attention": json.dumps({**json.loads(sample_line("a")), "attention": [1.0]}),
+            "not json": "{nope",
+        }
+        for what, text in cases.items():
+            with self.subTest(what):
+                self.write("index.jsonl", text + "\n")
+                with self.assertRaises(dataset.DatasetError) as e:
+                    dataset.load_index(self.dir)
+                self.assertIn("index.jsonl:", str(e.exception))
+
+    def test_missing_index(self):
+        with self.assertRaises(dataset.DatasetError):
+            dataset.load_index(self.dir)
+
+
+class PairsTest(TempDir):
+    def test_rules_in_order_and_deterministic(self):
+        self.write("index.jsonl", "\n".join([
+            sample_line("inline", reminders=["grab the cup"]),
+            sample_line("by-id", seed=2),
+            sample_line("by-case", seed=3, case="MY-CASE"),
+            sample_line("generated", seed=4, case="F-A2"),
+        ]) + "\n")
+        self.write("reminders.tsv", "key\treminder\nby-id\tone\nby-id\ttwo\nby-id\tthree\n"
+                   "MY-CASE\tp\nMY-CASE\tq\nMY-CASE\tr\n")
+        samples = dataset.load_index(self.dir)
+        pairs = dataset.resolve_pairs(self.dir, samples, per_sample=2, seed=5)
+        by = {}
+        for sid, src, text in pairs:
+            by.setdefault(sid, []).append((src, text))
+        self.assertEqual(by["inline"], [("index", "grab the cup")])
+        self.assertEqual(by["by-id"], [("tsv-id", "one"), ("tsv-id", "two"), ("tsv-id", "three")])
+        self.assertEqual(len(by["by-case"]), 2)
+        self.assertTrue(all(src == "tsv-case" and t in "pqr" for src, t in by["by-case"]))
+        self.assertEqual(len(by["generated"]), 2)
+        self.assertTrue(all(src == "generator" for src, _ in by["generated"]))
+        self.assertEqual(pairs, dataset.resolve_pairs(self.dir, samples, per_sample=2, seed=5))
+        self.assertNotEqual([p for p in pairs if p[1] == "generator"],
+                            [p for p in dataset.resolve_pairs(self.dir, samples, 2, seed=6) if p[1] == "generator"])
+        # written and read back unchanged
+        made = dataset.load_or_make_pairs(self.dir, samples, 2, 5)
+        self.assertEqual(made, pairs)
+
+    def test_unknown_case_without_reminders(self):
+        self.write("index.jsonl", sample_line("x", case="NOT-A-CASE") + "\n")
+        with self.assertRaises(dataset.DatasetError):
+            dataset.resolve_pairs(self.dir, dataset.load_index(self.dir))
+
+    def test_stale_pairs_file(self):
+        self.write("index.jsonl", sample_line("x", reminders=["hi there"]) + "\n")
+        self.write("pairs.tsv", "id\tsource\treminder\ngone\tindex\thello\n")
+        with self.assertRaises(dataset.DatasetError):
+            dataset.load_or_make_pairs(self.dir)
+
+
+class MetricTest(unittest.TestCase):
+    def test_hand_computed(self):  # the same case as tests/train/test_attention_metric.cpp
+        truth = np.zeros((1, 196))
+        truth[0, [0, 1]] = 1.0
+        truth[0, 2] = 0.5
+        truth[0, 3] = 0.49
+        att = np.zeros((1, 196))
+        att[0, 0], att[0, 5], att[0, 2] = 0.4, 0.2, 0.1
+        p, r = metrics.precision_recall(truth, att, 0.5)
+        self.assertAlmostEqual(p[0], 0.5)
+        self.assertAlmostEqual(r[0], 1 / 3)
+        p, r = metrics.precision_recall(truth, att, 0.0)
+        self.assertAlmostEqual(p[0], 3 / 196)
+        self.assertAlmostEqual(r[0], 1.0)
+
+    def test_overall_is_mean_over_types(self):
+        truth = np.zeros((4, 196))
+        truth[:, 0] = 1
+        att = np.zeros((4, 196))
+        att[:3, 0] = 1
+        att[3, 100] = 1
+        s = metrics.attention_summary(truth, att, [0, 0, 0, 2])
+        self.assertAlmostEqual(s["accuracy"], 0.5)
+        self.assertAlmostEqual(s["per_type"][0]["accuracy"], 1.0)
+
+    def test_uniform_recall_is_one(self):
+        truth = np.random.default_rng(1).random((5, 196))
+        s = metrics.attention_summary(truth, np.ones((5, 196)), [0, 1, 2, 3, 3])
+        self.assertAlmostEqual(s["recall"], 1.0)
+
+
+class SyntheticTest(unittest.TestCase):
+    def test_truth_is_on_the_case_targets(self):
+        img, truth = synth.make_sample("F-S1", "factory", 12)
+        self.assertEqual(img.shape, (448, 448, 3))
+        a = np.asarray(truth["attention"])
+        self.assertAlmostEqual(a.sum(), 1.0, places=4)
+        boxes = {b["name"]: b["box"] for b in truth["objects"]}
+        self.assertEqual({b["name"] for b in truth["boxes"]}, {"gear_defective", "green_bin"})
+        for name in ("gear_defective", "green_bin"):  # the centre region of each target has truth
+            x0, y0, x1, y1 = boxes[name]
+            cx, cy = (x0 + x1) // 2 // 32, (y0 + y1) // 2 // 32
+            self.assertGreater(a[cy * 14 + cx], 0)
+        x0, y0, x1, y1 = boxes["red_bin"]  # a non-target: its inside regions have none
+        self.assertEqual(a[((y0 + y1) // 2 // 32) * 14 + (x0 + x1) // 2 // 32], 0)
+        img2, truth2 = synth.make_sample("F-S1", "factory", 12)
+        self.assertTrue(np.array_equal(img, img2))
+        self.assertEqual(truth, truth2)
+
+
+class FeatureScaleTest(unittest.TestCase):
+    def test_folding_the_scale_into_w_i_is_exact(self):
+        import torch
+        from h2rat_py import model as h2m
+        torch.manual_seed(0)
+        net = h2m.H2RAT(vocab_size=10, embed_dim=4, hidden_dim=8, attention_dim=6)
+        feats = torch.rand(2, 196, 512) * 300
+        ids = torch.tensor([[2, 3, 4], [5, 6, 0]])
+        lengths = torch.tensor([3, 2])
+        scale = 1 / 123.0
+        scaled = net(ids, lengths, feats * scale)
+        with torch.no_grad():
+            net.image_proj.weight.mul_(scale)
+        folded = net(ids, lengths, feats)
+        self.assertTrue(torch.allclose(scaled["probabilities"], folded["probabilities"], atol=1e-5))
+        self.assertTrue(torch.allclose(scaled["attention"][1], folded["attention"][1], atol=1e-6))
+
+
+if __name__ == "__main__":
+    unittest.main()
