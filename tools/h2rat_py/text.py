@@ -330,3 +330,19 @@ def encode(tokens: Sequence[str], vocabulary: Union[Sequence[str], dict]) -> Lis
     """Vocabulary ids of tokens (UNK_ID for unknown words). Pass a dict word->id to avoid rebuilding it."""
     index = vocabulary if isinstance(vocabulary, dict) else {w: i for i, w in enumerate(vocabulary)}
     return [index.get(t, UNK_ID) for t in tokens]
+
+
+def _main(argv: Sequence[str]) -> int:
+    """Prints the tokens of each argument (or of each stdin line), one reminder per line, for checking by eye:
+    /usr/bin/python3 tools/h2rat_py/text.py "Whoa, you're gonna spill it!" """
+    import sys
+    reminders = list(argv) if argv else [line.rstrip("\n") for line in sys.stdin]
+    for reminder in reminders:
+        result = tokenize_full(reminder)
+        print(" ".join(result.tokens) + ("  [truncated]" if result.truncated else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+    sys.exit(_main(sys.argv[1:]))
