@@ -133,7 +133,7 @@ Status parse_trunk_manifest(const std::string& json_text, const std::string& man
 Status read_trunk_manifest(const std::string& trunk_path, TrunkManifest& out) noexcept {
   try {
     if (!is_regular_file(trunk_path)) {
-      return Status::Error(StatusCode::bad_trunk, "trunk %s does not exist (%s)", trunk_path.c_str(),
+      return Status::Error(StatusCode::bad_trunk, "trunk %s does not exist or is not a file (%s)", trunk_path.c_str(),
                            kGetScriptHint);
     }
     const std::string manifest_path = trunk_path + ".manifest.json";
