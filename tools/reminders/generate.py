@@ -18,8 +18,12 @@ import re
 import sys
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, _HERE)
-import grammar_engine  # noqa: E402
+sys.path.insert(0, _HERE)  # our sibling module, without leaving the importer's sys.path changed
+try:
+    import grammar_engine  # noqa: E402
+finally:
+    if sys.path and sys.path[0] == _HERE:
+        sys.path.pop(0)
 
 DEFAULT_GRAMMAR = os.path.join(_HERE, "grammar.txt")
 MIN_TOKENS = 2
