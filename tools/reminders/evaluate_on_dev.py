@@ -167,7 +167,27 @@ def damerau1(a, b):
     return any(b[:i] + b[i + 1:] == a for i in range(len(b)))
 
 
-def coverage(dev_rows, generated_texts):
+def grammar_words(grammar):
+    """Every word written anywhere in the grammar (literal text of all slots, frames and templates)."""
+    words = set()
+
+    def walk(tree):
+        for node in tree:
+            if node[0] == "lit":
+                words.update(gen.tokenize(node[1]))
+            elif node[0] == "alt":
+                for seq in node[1]:
+                    walk(seq)
+
+    for lst in list(grammar.slots.values()) + [grammar.frames] + [c.templates for c in grammar.cases.values()]:
+        for alt in lst.items:
+            walk(alt.tree)
+            for ftree in alt.fields.values():
+                walk(ftree)
+    return words
+
+
+def coverage(dev_rows, generated_texts, in_grammar=frozenset()):
     vocab = {}
     for t in generated_texts:
         for tok in gen.tokenize(t):
@@ -181,13 +201,16 @@ def coverage(dev_rows, generated_texts):
             missing[tok] = missing.get(tok, 0) + 1
     # A missing word one typo away from a word the generator uses (seen 3+ times) is a typo in the dev set.
     common = [w for w, c in vocab.items() if c >= 3 and len(w) >= 3]
-    typo_like = sorted(w for w in missing if len(w) >= 4 and any(damerau1(w, c) for c in common))
-    other = sorted(w for w in missing if w not in typo_like)
+    # A missing word the grammar does contain was just not drawn in this sample.
+    not_drawn = sorted(w for w in missing if w in in_grammar)
+    typo_like = sorted(w for w in missing if w not in in_grammar and len(w) >= 4
+                       and any(damerau1(w, c) for c in common))
+    other = sorted(w for w in missing if w not in typo_like and w not in not_drawn)
     return {
         "token_coverage": covered / len(occurrences),
         "type_coverage": sum(1 for w in distinct if w in vocab) / len(distinct),
         "dev_tokens": len(occurrences), "dev_distinct": len(distinct), "generated_vocabulary": len(vocab),
-        "missing_typo_like": typo_like, "missing_other": other,
+        "missing_in_grammar_not_drawn": not_drawn, "missing_typo_like": typo_like, "missing_other": other,
         "token_coverage_without_dev_typos": (covered / (len(occurrences) - sum(missing[w] for w in typo_like))),
     }, vocab
 
@@ -216,7 +239,7 @@ def evaluate(dev_rows, train_per_case, coverage_per_case, seed, show_errors=Fals
     case_scen = {c: g.cases[c].scenario for c in cases}
 
     cov_texts = [t for _, t in gen.generate_all(coverage_per_case, seed + 1000, g)]
-    cov, vocab = coverage(dev_rows, cov_texts)
+    cov, vocab = coverage(dev_rows, cov_texts, grammar_words(g))
 
     train = gen.generate_all(train_per_case, seed, g)
     train_docs = [features(t) for _, t in train]
@@ -260,6 +283,17 @@ def evaluate(dev_rows, train_per_case, coverage_per_case, seed, show_errors=Fals
                              for i in range(len(dev_rows)) if not ok_type[i] or case_pred_scen[i] != d_case[i]]
         results[name] = res
 
+    # Grammar lines that are whole sentences (no slot, no alternative) and equal a dev reminder: the grammar
+    # must not contain the dev set (single words are never emitted alone, so they are not counted).
+    literal_lines = []
+    for lst in list(g.slots.values()) + [g.frames] + [c.templates for c in g.cases.values()]:
+        for alt in lst.items:
+            if len(alt.tree) == 1 and alt.tree[0][0] == "lit":
+                literal_lines.append(alt.tree[0][1])
+    dev_tokens = {tuple(gen.tokenize(r)): r for _, r in dev_rows}
+    copied = sorted({dev_tokens[tuple(gen.tokenize(t))] for t in literal_lines
+                     if len(gen.tokenize(t)) >= 2 and tuple(gen.tokenize(t)) in dev_tokens})
+
     leak_texts = {tuple(gen.tokenize(t)) for _, t in gen.generate_all(max(coverage_per_case, 500), seed + 2000, g)}
     leaked = [r for _, r in dev_rows if tuple(gen.tokenize(r)) in leak_texts]
     return {
@@ -272,6 +306,7 @@ def evaluate(dev_rows, train_per_case, coverage_per_case, seed, show_errors=Fals
         "vague_examples": [r for (_, r), v in zip(dev_rows, vague) if v],
         "classifiers": results,
         "dev_reproduced_exactly": leaked,
+        "grammar_lines_equal_to_dev": copied,
     }
 
 
@@ -283,6 +318,7 @@ def print_report(r):
     print(f"  dev tokens covered:         {c['token_coverage']:.3f} of {c['dev_tokens']}")
     print(f"  dev distinct words covered: {c['type_coverage']:.3f} of {c['dev_distinct']}")
     print(f"  tokens covered, dev typos set aside: {c['token_coverage_without_dev_typos']:.3f}")
+    print(f"  missing, in the grammar but not drawn:   {' '.join(c['missing_in_grammar_not_drawn']) or '-'}")
     print(f"  missing, one typo from a generated word: {' '.join(c['missing_typo_like']) or '-'}")
     print(f"  missing, other:                          {' '.join(c['missing_other']) or '-'}")
     print(f"vague dev reminders (no content word): {r['vague_dev_reminders']}: "
@@ -302,6 +338,8 @@ def print_report(r):
               f"{res['type_confusion']}")
         for e in res.get("errors", []):
             print(f"      {e}")
+    print(f"grammar lines that equal a dev reminder: {len(r['grammar_lines_equal_to_dev'])}"
+          + (": " + " | ".join(r["grammar_lines_equal_to_dev"]) if r["grammar_lines_equal_to_dev"] else ""))
     print(f"dev reminders the generator reproduces exactly: {len(r['dev_reproduced_exactly'])}"
           + (": " + " | ".join(r["dev_reproduced_exactly"]) if r["dev_reproduced_exactly"] else ""))
 
@@ -355,8 +393,8 @@ def main(argv=None):
     ap.add_argument("--json", action="store_true", help="print the results as JSON")
     ap.add_argument("--show-errors", action="store_true", help="list the dev reminders classified wrongly")
     ap.add_argument("--require-type-accuracy", type=float, metavar="A",
-                    help="exit 1 unless both classifiers reach type accuracy A on the dev set (a regression "
-                         "guard for grammar edits)")
+                    help="exit 1 unless both classifiers reach type accuracy A on the dev set and no grammar "
+                         "line is a dev reminder (a regression guard for grammar edits)")
     ap.add_argument("--skip-if-missing", action="store_true",
                     help="exit 77 (ctest's 'skipped') when the dev file does not exist")
     a = ap.parse_args(argv)
@@ -385,6 +423,10 @@ def main(argv=None):
         if worst < a.require_type_accuracy:
             print(f"evaluate_on_dev.py: type accuracy {worst:.3f} < required {a.require_type_accuracy}",
                   file=sys.stderr)
+            return 1
+        if r["grammar_lines_equal_to_dev"]:
+            print("evaluate_on_dev.py: the grammar contains dev reminders: "
+                  + " | ".join(r["grammar_lines_equal_to_dev"]), file=sys.stderr)
             return 1
     return 0
 
