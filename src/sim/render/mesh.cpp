@@ -1,5 +1,6 @@
 #include "sim/render/mesh.h"
 
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -128,11 +129,29 @@ TriangleMesh load_mesh_file(const std::string& path) {
   return m;
 }
 
-const TriangleMesh& MeshLibrary::mesh_for(const VisualShape& shape, Eigen::Vector3f& scale) {
+IndexedMesh index_mesh(const TriangleMesh& mesh) {
+  IndexedMesh out;
+  std::map<std::array<float, 6>, unsigned> seen;
+  out.indices.reserve(static_cast<size_t>(mesh.vertex_count()));
+  for (int v = 0; v < mesh.vertex_count(); ++v) {
+    const size_t i = 3 * static_cast<size_t>(v);
+    const std::array<float, 6> key = {mesh.positions[i], mesh.positions[i + 1], mesh.positions[i + 2],
+                                      mesh.normals[i],   mesh.normals[i + 1],   mesh.normals[i + 2]};
+    auto [it, inserted] = seen.emplace(key, static_cast<unsigned>(seen.size()));
+    if (inserted) {
+      out.positions.insert(out.positions.end(), key.begin(), key.begin() + 3);
+      out.normals.insert(out.normals.end(), key.begin() + 3, key.end());
+    }
+    out.indices.push_back(it->second);
+  }
+  return out;
+}
+
+const IndexedMesh& MeshLibrary::mesh_for(const VisualShape& shape, Eigen::Vector3f& scale) {
   if (!primitives_made_) {
-    box_ = make_unit_box();
-    cylinder_ = make_unit_cylinder(40);
-    sphere_ = make_unit_sphere(28, 16);
+    box_ = index_mesh(make_unit_box());
+    cylinder_ = index_mesh(make_unit_cylinder(40));
+    sphere_ = index_mesh(make_unit_sphere(24, 12));
     primitives_made_ = true;
   }
   switch (shape.kind) {
@@ -150,7 +169,7 @@ const TriangleMesh& MeshLibrary::mesh_for(const VisualShape& shape, Eigen::Vecto
       const auto key = std::make_tuple(shape.size.x(), shape.size.z());
       auto it = capsules_.find(key);
       if (it == capsules_.end()) {
-        it = capsules_.emplace(key, make_capsule(shape.size.x(), shape.size.z(), 24, 8)).first;
+        it = capsules_.emplace(key, index_mesh(make_capsule(shape.size.x(), shape.size.z(), 20, 6))).first;
       }
       return it->second;
     }
@@ -160,7 +179,7 @@ const TriangleMesh& MeshLibrary::mesh_for(const VisualShape& shape, Eigen::Vecto
   scale = shape.mesh_scale;
   auto it = files_.find(shape.mesh_path);
   if (it == files_.end()) {
-    it = files_.emplace(shape.mesh_path, std::make_unique<TriangleMesh>(load_mesh_file(shape.mesh_path))).first;
+    it = files_.emplace(shape.mesh_path, std::make_unique<IndexedMesh>(index_mesh(load_mesh_file(shape.mesh_path)))).first;
   }
   return *it->second;
 }

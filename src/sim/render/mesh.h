@@ -21,6 +21,15 @@ struct TriangleMesh {
   int vertex_count() const { return static_cast<int>(positions.size() / 3); }
 };
 
+// The same triangles with shared vertices: Mesa's vertex pipeline shades each distinct index once (its vertex
+// cache), where glDrawArrays shades three vertices per triangle. Built by merging exactly equal
+// (position, normal) pairs, so flat-shaded edges stay sharp.
+struct IndexedMesh {
+  std::vector<float> positions, normals;
+  std::vector<unsigned> indices;
+};
+IndexedMesh index_mesh(const TriangleMesh& mesh);
+
 // Unit-size primitives in the VisualShape conventions: box of extents 1 x 1 x 1 centred at the origin;
 // cylinder of radius 1 and length 1 along z centred at the origin; sphere of radius 1. The renderer scales
 // them per instance. A capsule cannot be scaled without distorting its caps, so it is tessellated per size.
@@ -37,13 +46,13 @@ TriangleMesh load_mesh_file(const std::string& path);
 class MeshLibrary {
  public:
   // The mesh for a shape and the scale to apply to it (unit primitives are scaled to the shape's size).
-  const TriangleMesh& mesh_for(const VisualShape& shape, Eigen::Vector3f& scale);
+  const IndexedMesh& mesh_for(const VisualShape& shape, Eigen::Vector3f& scale);
 
  private:
-  TriangleMesh box_, cylinder_, sphere_;
+  IndexedMesh box_, cylinder_, sphere_;
   bool primitives_made_ = false;
-  std::map<std::tuple<float, float>, TriangleMesh> capsules_;
-  std::map<std::string, std::unique_ptr<TriangleMesh>> files_;
+  std::map<std::tuple<float, float>, IndexedMesh> capsules_;
+  std::map<std::string, std::unique_ptr<IndexedMesh>> files_;
 };
 
 }  // namespace h2rat::sim::render

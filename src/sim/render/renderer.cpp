@@ -49,6 +49,14 @@ void set_light(GLenum light, const Eigen::Vector3f& direction, const Eigen::Vect
   glLightfv(light, GL_AMBIENT, black);
 }
 
+// Opaque shapes nearest first, so that the depth test rejects hidden fragments before they are shaded. The
+// order only changes speed: a depth-tested opaque pass gives the same image in any order, except that of two
+// surfaces at exactly equal depth the first drawn wins, so ties are broken by the caller's order (stable sort).
+std::vector<std::pair<double, const VisualInstance*>> near_first(std::vector<std::pair<double, const VisualInstance*>> v) {
+  std::stable_sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  return v;
+}
+
 }  // namespace
 
 OffscreenRenderer::OffscreenRenderer(RenderOptions options) : options_(options), context_(new Context) {
@@ -108,11 +116,18 @@ void OffscreenRenderer::load_camera(const Camera& camera, Eigen::Matrix4d& view)
 
 void OffscreenRenderer::draw(const VisualInstance& v, const Eigen::Matrix4d& view, bool for_ids) {
   Eigen::Vector3f scale;
-  const TriangleMesh& mesh = meshes_.mesh_for(*v.shape, scale);
+  const IndexedMesh& mesh = meshes_.mesh_for(*v.shape, scale);
   Eigen::Matrix4d model = v.pose.matrix().cast<double>();
   model.col(0) *= scale.x(), model.col(1) *= scale.y(), model.col(2) *= scale.z();
   const Eigen::Matrix4d modelview = view * model;
   glLoadMatrixd(modelview.data());
+  // Our primitives are closed and wound counter-clockwise, so their back faces can be skipped (half the fill,
+  // which is most of the cost in a software rasteriser). Mesh files come from several authors: draw both sides.
+  if (v.shape->kind == VisualShape::Kind::mesh || model.determinant() < 0) {
+    glDisable(GL_CULL_FACE);
+  } else {
+    glEnable(GL_CULL_FACE);
+  }
   if (for_ids) {
     const unsigned id = static_cast<unsigned>(v.entity_id);
     glColor3ub(static_cast<GLubyte>(id & 0xff), static_cast<GLubyte>((id >> 8) & 0xff), 0);
@@ -122,7 +137,7 @@ void OffscreenRenderer::draw(const VisualInstance& v, const Eigen::Matrix4d& vie
   }
   glVertexPointer(3, GL_FLOAT, 0, mesh.positions.data());
   glNormalPointer(GL_FLOAT, 0, mesh.normals.data());
-  glDrawArrays(GL_TRIANGLES, 0, mesh.vertex_count());
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.indices.size()), GL_UNSIGNED_INT, mesh.indices.data());
 }
 
 cv::Mat OffscreenRenderer::render_color(const std::vector<VisualInstance>& visuals, const Camera& camera,
@@ -136,7 +151,7 @@ cv::Mat OffscreenRenderer::render_color(const std::vector<VisualInstance>& visua
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
-  glDisable(GL_CULL_FACE);  // meshes from several authors: never lose a face to its winding
+  glCullFace(GL_BACK);
   glEnable(GL_NORMALIZE);   // instances are scaled non-uniformly
   glShadeModel(GL_SMOOTH);
   glEnable(GL_LIGHTING);
@@ -157,18 +172,15 @@ cv::Mat OffscreenRenderer::render_color(const std::vector<VisualInstance>& visua
   set_light(GL_LIGHT1, lighting.fill_direction, lighting.fill_color, 0.0f);
 
   // Opaque first; then translucent shapes far to near with depth writes off, so water shows its cup behind.
-  std::vector<std::pair<double, const VisualInstance*>> translucent;
-  glDisable(GL_BLEND);
-  glDepthMask(GL_TRUE);
+  std::vector<std::pair<double, const VisualInstance*>> opaque, translucent;
   for (const VisualInstance& v : visuals) {
     if (v.shape == nullptr) continue;
-    if (v.shape->alpha < 1.0f) {
-      const Eigen::Vector3d centre = (view * v.pose.matrix().cast<double>()).col(3).head<3>();
-      translucent.emplace_back(centre.z(), &v);  // GL eye z: more negative = farther
-      continue;
-    }
-    draw(v, view, false);
+    const double eye_z = (view * v.pose.matrix().cast<double>())(2, 3);  // GL eye z: more negative = farther
+    (v.shape->alpha < 1.0f ? translucent : opaque).emplace_back(eye_z, &v);
   }
+  glDisable(GL_BLEND);
+  glDepthMask(GL_TRUE);
+  for (const auto& item : near_first(opaque)) draw(*item.second, view, false);
   std::stable_sort(translucent.begin(), translucent.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
   glEnable(GL_BLEND);
@@ -201,7 +213,7 @@ cv::Mat OffscreenRenderer::render_ids(const std::vector<VisualInstance>& visuals
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDepthMask(GL_TRUE);
-  glDisable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
   glDisable(GL_LIGHTING);
   glDisable(GL_BLEND);
   glDisable(GL_DITHER);
@@ -211,13 +223,15 @@ cv::Mat OffscreenRenderer::render_ids(const std::vector<VisualInstance>& visuals
   glDisableClientState(GL_NORMAL_ARRAY);
   Eigen::Matrix4d view;
   load_camera(camera, view);
+  std::vector<std::pair<double, const VisualInstance*>> order;
   for (const VisualInstance& v : visuals) {
     if (v.shape == nullptr) continue;
     if (v.entity_id < 0 || v.entity_id > 0xffff) {
       throw std::invalid_argument("entity id " + std::to_string(v.entity_id) + " is outside 0..65535");
     }
-    draw(v, view, true);
+    order.emplace_back((view * v.pose.matrix().cast<double>())(2, 3), &v);
   }
+  for (const auto& item : near_first(order)) draw(*item.second, view, true);
   glFinish();
   glEnable(GL_DITHER);
 

@@ -198,8 +198,14 @@ SceneLayout make_kitchen(std::uint32_t seed) {
   carpet.kind = EntityKind::furniture;
   carpet.pose = at(0.35, 0.0, 0.004);
   add_box(carpet, {2.7, 2.5, 0.008}, Eigen::Isometry3d::Identity(), rng.jitter(pick(rng, kCarpetColors), 0.1));
-  add_visual(carpet, box_shape({2.5f, 2.3f, 0.002f}, rng.jitter(Vector3f(0.60f, 0.52f, 0.35f), 0.1)), at(0, 0, 0.004));
-  add_visual(carpet, box_shape({2.35f, 2.15f, 0.002f}, carpet.visuals[0].shape.color), at(0, 0, 0.0055));
+  // A light border band near the edge (four strips: a full-size layer would double the pixels to fill).
+  const VisualShape band_x = box_shape({2.5f, 0.08f, 0.002f}, rng.jitter(Vector3f(0.60f, 0.52f, 0.35f), 0.1));
+  VisualShape band_y = band_x;
+  band_y.size = {0.08f, 2.3f, 0.002f};
+  for (int s : {-1, 1}) {
+    add_visual(carpet, band_x, at(0, s * 1.11, 0.005));
+    add_visual(carpet, band_y, at(s * 1.21, 0, 0.005));
+  }
   L.objects.push_back(std::move(carpet));
   const Vector3f wood = rng.jitter(pick(rng, kWoodColors), 0.08);
   L.objects.push_back(make_table("table", {0.35, 0.0}, {0.94, 1.20}, top, 0.04, wood, wood * 0.7f, 0.06));
