@@ -8,6 +8,7 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyFixedConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
@@ -58,6 +59,8 @@ std::unique_ptr<btCompoundShape> link_shape(const LinkDescription& link,
 const char* kFingerNames[3] = {"joint_finger_1", "joint_finger_2", "joint_finger_3"};
 const char* kTipNames[3] = {"joint_finger_tip_1", "joint_finger_tip_2", "joint_finger_tip_3"};
 constexpr double kFingerUpper = 1.51;
+constexpr int kGraspContactSteps = 8;  // steps of opposing finger contact before the assist engages
+constexpr double kHoldSqueeze = 0.01;  // rad past the contact angle while the grasp assist holds
 
 }  // namespace
 
@@ -180,6 +183,20 @@ void Arm::build_multibody() {
     tip_motors_.push_back(add_motor(tip_mb_links_.back(), options_.tip_force));
     add_limit(finger_mb_links_.back(), fj.lower, fj.upper);
     add_limit(tip_mb_links_.back(), tj.lower, tj.upper);
+  }
+  // Finger coupling (bullet-grasping.md): opposing fingers cancel each other's forces, so nothing keeps an
+  // object centred and two fingers out-push the third. Gear constraints tie fingers 2 and 3 to finger 1
+  // (equal angles, like the real hand's synchronised closing), with bounded strength.
+  for (int f = 1; f < 3; ++f) {
+    auto gear = std::make_unique<btMultiBodyGearConstraint>(body_.get(), finger_mb_links_[0], body_.get(),
+                                                            finger_mb_links_[f], btVector3(0, 0, 0), btVector3(0, 0, 0),
+                                                            btMatrix3x3::getIdentity(), btMatrix3x3::getIdentity());
+    gear->setGearRatio(-1);  // q_1 - q_f = 0
+    gear->setErp(0.2);
+    gear->setMaxAppliedImpulse(options_.finger_coupling_force * dt);
+    world_.dynamics().addMultiBodyConstraint(gear.get());
+    finger_couplings_.push_back(gear.get());
+    constraints_.push_back(std::move(gear));
   }
   hand_mb_link_ = links_[robot_.link_index("link_6")].mb_link;
 }
@@ -343,7 +360,19 @@ void Arm::before_step(double dt) {
   const double delta = std::clamp(finger_target_ - finger_setpoint_, -max_step, max_step);
   finger_setpoint_ += delta;
   const double finger_rate = delta / dt;
+  // The coupling centres an object while closing; while holding, the fingers stay where they stopped.
+  for (btMultiBodyConstraint* c : finger_couplings_)
+    c->setMaxAppliedImpulse(grasp_constraint_ ? 0.0 : options_.finger_coupling_force * dt);
   for (int f = 0; f < 3; ++f) {
+    if (grasp_constraint_) {
+      // Holding: each finger keeps the angle at which the object stopped it (a slight squeeze), so the
+      // fingers do not keep driving into a body the assist already holds (that fight makes it slip).
+      finger_motors_[f]->setPositionTarget(grasp_finger_angles_[f] + kHoldSqueeze, options_.motor_position_gain);
+      finger_motors_[f]->setVelocityTarget(0, options_.motor_velocity_gain);
+      tip_motors_[f]->setPositionTarget(grasp_tip_angles_[f] + kHoldSqueeze, options_.motor_position_gain);
+      tip_motors_[f]->setVelocityTarget(0, options_.motor_velocity_gain);
+      continue;
+    }
     finger_motors_[f]->setPositionTarget(finger_setpoint_, options_.motor_position_gain);
     finger_motors_[f]->setVelocityTarget(finger_rate, options_.motor_velocity_gain);
     tip_motors_[f]->setPositionTarget(options_.tip_coupling * finger_setpoint_, options_.motor_position_gain);
@@ -358,10 +387,28 @@ GraspState Arm::grasp() const {
   s.holding = grasp_constraint_ != nullptr;
   s.body = grasped_;
   s.entity_id = grasped_ ? grasped_->getUserIndex() : 0;
+  s.last_release = last_release_;
+  s.releases = releases_;
   return s;
 }
 
+namespace {
+// While held, the body does not collide with the arm's links: the constraint alone fixes where it sits in
+// the hand (frozen fingers pressing on a constrained body only make the solver fight and the body slip).
+// It still collides with everything else in the scene.
+void set_collides_with_arm(btMultiBodyDynamicsWorld& world, btRigidBody& body, bool collides) {
+  btBroadphaseProxy* proxy = body.getBroadphaseHandle();
+  if (!proxy) return;
+  const int group = proxy->m_collisionFilterGroup;
+  const int mask = collides ? (proxy->m_collisionFilterMask | kGroupArm) : (proxy->m_collisionFilterMask & ~kGroupArm);
+  // Re-adding the body is how Bullet applies a new filter to pairs that already exist.
+  world.removeRigidBody(&body);
+  world.addRigidBody(&body, group, mask);
+}
+}  // namespace
+
 void Arm::release_grasp() {
+  if (grasped_) set_collides_with_arm(world_.dynamics(), *grasped_, true);
   if (grasp_constraint_) world_.dynamics().removeMultiBodyConstraint(grasp_constraint_.get());
   grasp_constraint_.reset();
   grasped_ = nullptr;
@@ -419,10 +466,17 @@ bool Arm::try_grasp() {
       it->normal_b += normal;
     }
   }
+  btRigidBody* opposed = nullptr;
   for (const Touch& t : touches) {
-    if (!t.side_a || !t.side_b) continue;
     // Opposing: the fingers push the object from roughly opposite directions.
-    if (t.normal_a.normalized().dot(t.normal_b.normalized()) > -0.3) continue;
+    if (t.side_a && t.side_b && t.normal_a.normalized().dot(t.normal_b.normalized()) < -0.3) opposed = t.body;
+  }
+  // The opposing contacts must persist (a brush in passing is not a grasp).
+  grasp_contact_steps_ = opposed && opposed == grasp_candidate_ ? grasp_contact_steps_ + 1 : (opposed ? 1 : 0);
+  grasp_candidate_ = opposed;
+  if (!opposed || grasp_contact_steps_ < kGraspContactSteps) return false;
+  for (const Touch& t : touches) {
+    if (t.body != opposed) continue;
     const Eigen::Isometry3d hand = eig(body_->getLink(hand_mb_link_).m_collider->getWorldTransform());
     const Eigen::Isometry3d object = eig(t.body->getWorldTransform());
     const Eigen::Isometry3d object_in_hand = hand.inverse() * object;
@@ -433,8 +487,18 @@ bool Arm::try_grasp() {
     grasp_constraint_->setMaxAppliedImpulse(options_.grasp_break_force * world_.time_step());
     world_.dynamics().addMultiBodyConstraint(grasp_constraint_.get());
     grasped_ = t.body;
+    set_collides_with_arm(world_.dynamics(), *grasped_, false);
     grasp_finger_angles_ = finger_angles();
+    grasp_tip_angles_ = finger_tip_angles();
+    finger_setpoint_ = finger_target_;  // the command is considered reached; opening starts from here
     grasp_overload_steps_ = 0;
+    // A resting arm holds the posture the contacts left it in: its set-point may lie a few millimetres
+    // "inside" the object's support (the fingers lifted the hand as they closed), and pressing on towards
+    // it would squeeze the held body into the table.
+    if (trajectory_done()) {
+      setpoint_ = q();
+      trajectory_ = JointTrajectory();
+    }
     return true;
   }
   return false;
@@ -443,14 +507,23 @@ bool Arm::try_grasp() {
 void Arm::update_grasp(double dt) {
   if (grasp_constraint_) {
     // Release from finger motion: the command opens, or the fingers are pushed open.
-    const bool opening = finger_target_ < finger_setpoint_ - 1e-6 || finger_target_ < grasp_finger_angles_.minCoeff() - 0.05;
+    const bool opening = finger_target_ < finger_setpoint_ - 1e-6;
     const bool pushed_open = (grasp_finger_angles_ - finger_angles()).maxCoeff() > 0.15;
     // Break: the constraint saturates (holding needs more than the break force) for a while.
     double impulse = 0;
     for (int r = 0; r < grasp_constraint_->getNumRows(); ++r)
       impulse = std::max(impulse, std::abs(static_cast<double>(grasp_constraint_->getAppliedImpulse(r))));
     grasp_overload_steps_ = impulse >= 0.98 * options_.grasp_break_force * dt ? grasp_overload_steps_ + 1 : 0;
-    if (opening || pushed_open || grasp_overload_steps_ > 6) release_grasp();
+    if (opening) {
+      // Open from where the fingers actually are, not from the (further closed) command.
+      finger_setpoint_ = std::min(finger_setpoint_, grasp_finger_angles_.maxCoeff() + kHoldSqueeze);
+    }
+    const bool overloaded = grasp_overload_steps_ > 6;
+    if (opening || pushed_open || overloaded) {
+      last_release_ = opening ? "fingers opened" : pushed_open ? "fingers pushed open" : "break force exceeded";
+      ++releases_;
+      release_grasp();
+    }
     return;
   }
   if (!options_.grasp_assist) return;

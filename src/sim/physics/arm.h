@@ -34,11 +34,12 @@ struct ArmOptions {
   ArmJoints initial_q = (ArmJoints() << 4.8046852, 2.92482, 1.002, 4.2031852, 1.4458, 1.3233).finished();  // Home
   double finger_force = 2.0;       // N m per proximal finger joint (the URDF's effort limit)
   double tip_force = 0.6;          // N m per distal joint
+  double finger_coupling_force = 10.0;  // N m: gear constraints keeping fingers 2, 3 at finger 1's angle
   double tip_coupling = 0.35;      // distal set-point = coupling * proximal set-point (wraps round objects)
   double motor_position_gain = 0.3;  // Bullet joint-motor kp (fraction of position error corrected per step)
   double motor_velocity_gain = 1.0;  // Bullet joint-motor kd
   bool grasp_assist = true;
-  double grasp_break_force = 60.0;  // N: the assist lets go above this (the object is torn out of the hand)
+  double grasp_break_force = 100.0;  // N: the assist lets go above this (the object is torn out of the hand)
 };
 
 // The grasp assist (documented practice, shared/reference/bullet-grasping.md): when the fingers are closing
@@ -50,6 +51,8 @@ struct GraspState {
   bool holding = false;
   const btRigidBody* body = nullptr;
   int entity_id = 0;
+  const char* last_release = "";  // why the last grasp ended: fingers opened / pushed open / break force
+  int releases = 0;                // how many grasps have ended so far
 };
 
 class Arm {
@@ -138,6 +141,7 @@ class Arm {
   std::vector<int> tip_mb_links_;      // distal 1..3
   int hand_mb_link_ = -1;              // link_6
   std::vector<btMultiBodyJointMotor*> arm_motors_, finger_motors_, tip_motors_;
+  std::vector<btMultiBodyConstraint*> finger_couplings_;
   std::vector<int> link_entity_ids_;
 
   JointTrajectory trajectory_;
@@ -149,7 +153,12 @@ class Arm {
   std::unique_ptr<btMultiBodyFixedConstraint> grasp_constraint_;
   btRigidBody* grasped_ = nullptr;
   Eigen::Vector3d grasp_finger_angles_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d grasp_tip_angles_ = Eigen::Vector3d::Zero();
   int grasp_overload_steps_ = 0;
+  const char* last_release_ = "";
+  int releases_ = 0;
+  btRigidBody* grasp_candidate_ = nullptr;
+  int grasp_contact_steps_ = 0;
 };
 
 }  // namespace h2rat::sim
