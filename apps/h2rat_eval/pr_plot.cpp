@@ -31,8 +31,8 @@ void draw_axes(cv::Mat& img, const std::string& title) {
   cv::rectangle(img, to_pixel(0, 1), to_pixel(1, 0), ink, 1);
   cv::putText(img, "recall |A n H| / |H|", to_pixel(0.33, 0) + cv::Point(0, 50), cv::FONT_HERSHEY_SIMPLEX, 0.6, ink, 1,
               cv::LINE_AA);
-  cv::putText(img, "precision", cv::Point(8, kTop - 20), cv::FONT_HERSHEY_SIMPLEX, 0.6, ink, 1, cv::LINE_AA);
-  cv::putText(img, title, cv::Point(kLeft, 30), cv::FONT_HERSHEY_SIMPLEX, 0.65, ink, 1, cv::LINE_AA);
+  cv::putText(img, "precision", cv::Point(kLeft - 40, kTop - 12), cv::FONT_HERSHEY_SIMPLEX, 0.6, ink, 1, cv::LINE_AA);
+  cv::putText(img, title, cv::Point(kLeft - 40, 24), cv::FONT_HERSHEY_SIMPLEX, 0.65, ink, 1, cv::LINE_AA);
 }
 
 }  // namespace

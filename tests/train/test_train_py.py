@@ -159,6 +159,10 @@ class SyntheticTest(unittest.TestCase):
         img2, truth2 = synth.make_sample("F-S1", "factory", 12)
         self.assertTrue(np.array_equal(img, img2))
         self.assertEqual(truth, truth2)
+        # Another case on the same scene: the same frame, the truth on that case's targets.
+        img3, truth3 = synth.make_sample("F-R1", "factory", 12)
+        self.assertTrue(np.array_equal(img, img3))
+        self.assertEqual([b["name"] for b in truth3["boxes"]], ["gear_good"])
 
 
 class FeatureScaleTest(unittest.TestCase):
@@ -177,6 +181,23 @@ class FeatureScaleTest(unittest.TestCase):
         folded = net(ids, lengths, feats)
         self.assertTrue(torch.allclose(scaled["probabilities"], folded["probabilities"], atol=1e-5))
         self.assertTrue(torch.allclose(scaled["attention"][1], folded["attention"][1], atol=1e-6))
+
+    def test_shared_frame_forward_equals_the_module(self):
+        import torch
+        import train
+        from h2rat_py import model as h2m
+        torch.manual_seed(1)
+        net = h2m.H2RAT(vocab_size=12, embed_dim=4, hidden_dim=8, attention_dim=6)
+        frames = torch.rand(2, 196, 512)
+        frame_of = torch.tensor([0, 1, 1, 0])
+        ids = torch.tensor([[2, 3, 4], [5, 6, 0], [7, 0, 0], [8, 9, 10]])
+        lengths = torch.tensor([3, 2, 1, 3])
+        for border in (0, 2):
+            ref = net(ids, lengths, frames[frame_of], border)
+            out = train.forward_shared(torch, net, ids, lengths, frames, frame_of, border)
+            self.assertTrue(torch.allclose(ref["probabilities"], out["probabilities"], atol=1e-6))
+            for a, b in zip(ref["attention"], out["attention"]):
+                self.assertTrue(torch.allclose(a, b, atol=1e-7))
 
 
 if __name__ == "__main__":

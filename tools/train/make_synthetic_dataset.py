@@ -8,7 +8,8 @@ textured background with flat coloured shapes standing in for the cup, the gripp
 Each of the sixteen cases puts its attention truth on the shapes that the case's human looks at (issue 6's
 table), so a network can only score well on attention by reading the reminder and finding the named shape.
 Reminders are not written: the pairs come from tools/reminders/generate.py (docs/dataset-format.md, rule 4).
-Scene seeds are split half train, half test per case.
+Every case of a scenario has a sample on every frame of that scenario (so only the reminder tells the cases
+apart), and scene seeds are split half train, half test.
 """
 import argparse
 import json
@@ -115,32 +116,45 @@ def _place_once(rng, objects, tries):
     return boxes
 
 
-def make_sample(case, scenario, seed):
-    rng = np.random.default_rng([seed, sum(map(ord, case))])
+def make_scene(scenario, seed):
+    """One frame of a scenario: every stand-in object placed at random. Returns the image, the boxes and the
+    pixel mask of each object."""
+    rng = np.random.default_rng([seed, sum(map(ord, scenario))])
     objects = OBJECTS[scenario]
     boxes = place(rng, objects)
     img = background(rng, scenario)
-    target = np.zeros((SIZE, SIZE), bool)
+    masks = {}
     for name, box in boxes.items():
         m = shape_mask(objects[name][0], box)
         img[m] = np.array(objects[name][1], np.float32) + rng.normal(0, 4, size=(int(m.sum()), 3))
-        if name in TARGETS[case]:
-            target |= m
+        masks[name] = m
+    return np.clip(img, 0, 255).astype(np.uint8), boxes, masks
+
+
+def case_truth(case, scenario, seed, boxes, masks):
+    """The truth of one case on a scene: the fraction of each 32x32 region covered by the case's targets."""
+    target = np.zeros((SIZE, SIZE), bool)
+    for name in TARGETS[case]:
+        target |= masks[name]
     cover = target.reshape(GRID, CELL, GRID, CELL).mean(axis=(1, 3)).reshape(-1)
     attention = cover / cover.sum()
-    truth = {
+    return {
         "case": case, "scenario": scenario, "seed": seed, "synthetic": True,
         "attention": [round(float(a), 6) for a in attention],
         "boxes": [{"name": n, "box": list(boxes[n])} for n in TARGETS[case]],
         "objects": [{"name": n, "box": list(b)} for n, b in sorted(boxes.items())],
     }
-    return np.clip(img, 0, 255).astype(np.uint8), truth
+
+
+def make_sample(case, scenario, seed):
+    img, boxes, masks = make_scene(scenario, seed)
+    return img, case_truth(case, scenario, seed, boxes, masks)
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", required=True, help="dataset directory to write (created; must be empty or new)")
-    ap.add_argument("--per-case", type=int, default=4, help="frames per case (half train, half test)")
+    ap.add_argument("--per-case", type=int, default=4, help="frames per scenario; each case of the scenario has a sample on each (half train, half test)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--cases", help="comma-separated subset of case ids (default: all sixteen)")
     args = ap.parse_args(argv)
@@ -155,28 +169,33 @@ def main(argv=None):
         ap.error(f"{args.out} already holds a dataset")
     os.makedirs(os.path.join(args.out, "frames"), exist_ok=True)
     os.makedirs(os.path.join(args.out, "truth"), exist_ok=True)
+    # Every case of a scenario gets a sample on each frame of that scenario: the frame alone then says nothing
+    # about the type or the target, only the reminder does (and frames are encoded once for all the cases).
     lines = []
-    total = len(chosen) * args.per_case
-    for ci, case in enumerate(chosen):
-        typ, scenario = cases[case]
+    scenarios = sorted({cases[c][1] for c in chosen})
+    total = len(scenarios) * args.per_case
+    for si, scenario in enumerate(scenarios):
         for k in range(args.per_case):
-            seed = args.seed * 100000 + ci * 1000 + k
-            sid = f"synthetic-{case}-{k:04d}"
-            img, truth = make_sample(case, scenario, seed)
-            truth["type"] = typ
-            png_io.write_png(os.path.join(args.out, "frames", sid + ".png"), img)
-            with open(os.path.join(args.out, "truth", sid + ".json"), "w") as f:
-                json.dump(truth, f)
-            lines.append({"id": sid, "case": case, "scenario": scenario, "type": typ, "seed": seed,
-                          "split": "train" if k < (args.per_case + 1) // 2 else "test",
-                          "frame": f"frames/{sid}.png", "truth": f"truth/{sid}.json"})
-            done = len(lines)
-            print(f"\rsynthetic frames {done}/{total}", end="", file=sys.stderr, flush=True)
+            seed = args.seed * 100000 + si * 1000 + k
+            frame = f"frames/synthetic-{scenario}-{k:04d}.png"
+            img, boxes, masks = make_scene(scenario, seed)
+            png_io.write_png(os.path.join(args.out, frame), img)
+            for case in (c for c in chosen if cases[c][1] == scenario):
+                typ = cases[case][0]
+                sid = f"synthetic-{case}-{k:04d}"
+                truth = case_truth(case, scenario, seed, boxes, masks)
+                truth["type"] = typ
+                with open(os.path.join(args.out, "truth", sid + ".json"), "w") as f:
+                    json.dump(truth, f)
+                lines.append({"id": sid, "case": case, "scenario": scenario, "type": typ, "seed": seed,
+                              "split": "train" if k < (args.per_case + 1) // 2 else "test",
+                              "frame": frame, "truth": f"truth/{sid}.json"})
+            print(f"\rsynthetic frames {si * args.per_case + k + 1}/{total}", end="", file=sys.stderr, flush=True)
     print(file=sys.stderr)
     with open(os.path.join(args.out, "index.jsonl"), "w") as f:
         for line in lines:
             f.write(json.dumps(line) + "\n")
-    print(f"{args.out}: {len(lines)} synthetic samples ({len(chosen)} cases)")
+    print(f"{args.out}: {len(lines)} synthetic samples ({len(chosen)} cases) on {total} frames")
     return 0
 
 

@@ -8,8 +8,7 @@ DIR is in the layout of docs/dataset-format.md, with features cached by `h2rat_e
 split is read: a part of it (whole scene seeds, --val-fraction) is held out for early stopping; the test split
 is never opened. The vocabulary is built from the training reminders (h2rat_py.text, the engine's tokenizer).
 Loss: cross-entropy on the type; with --kl W, plus W x KL(truth || layer-2 attention), the truth map
-normalised to sum 1. Adam, fixed seeds, the best validation epoch is exported (score = (type accuracy +
-attention accuracy) / 2 on the validation part). The file carries the vocabulary, the trunk SHA-256 of the
+normalised to sum 1. Adam, fixed seeds, the epoch with the lowest validation loss is exported. The file carries the vocabulary, the trunk SHA-256 of the
 features and the training details (data, command, recipe, metrics) in its metadata; a JSON report with the
 per-epoch history is written beside it (<out>.training.json).
 """
@@ -23,7 +22,11 @@ import random
 import sys
 import time
 
-import numpy as np
+# Idle OpenMP threads sleep instead of spinning: on a shared or loaded machine spinning threads made training
+# up to 10x slower (measured), and on an idle one passive waiting costs next to nothing.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+import numpy as np  # noqa: E402
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, _HERE)
@@ -42,7 +45,7 @@ def parse_args(argv):
                     "by the truth map (0 = off)")
     ap.add_argument("--kl-layer1", type=float, default=0.0, help="same for layer 1 (0 = off)")
     ap.add_argument("--epochs", type=int, default=40, help="maximum epochs")
-    ap.add_argument("--patience", type=int, default=6, help="stop after this many epochs without a better score")
+    ap.add_argument("--patience", type=int, default=6, help="stop after this many epochs without a lower validation loss")
     ap.add_argument("--batch", type=int, default=64)
     ap.add_argument("--lr", type=float, default=2e-3)
     ap.add_argument("--weight-decay", type=float, default=0.0)
@@ -85,6 +88,23 @@ def sha256_of(path):
         for block in iter(lambda: f.read(1 << 20), b""):
             h.update(block)
     return h.hexdigest()
+
+
+def forward_shared(torch, net, ids, lengths, frame_features, frame_of, border):
+    """net.forward for pairs that share frames: V and each layer's W_I V are computed once per distinct frame
+    (frame_features [F, 196, 512]) and indexed by frame_of [B]; the same function as H2RAT.forward."""
+    import torch.nn.functional as F
+    from h2rat_py import model as h2m
+    u = net.encode_reminder(ids, lengths)
+    V = net.encode_frame(frame_features)
+    maps = []
+    for layer in net.attention:
+        h = torch.tanh(layer.image(V)[frame_of] + layer.reminder(u)[:, None, :])
+        p = h2m.border_filter(F.softmax(layer.score(h).squeeze(-1), dim=-1), border)
+        u = torch.bmm(p[:, None, :], V[frame_of]).squeeze(1) + u
+        maps.append(p)
+    logits = net.answer(u)
+    return {"attention": maps, "logits": logits, "probabilities": F.softmax(logits, dim=-1)}
 
 
 class Pairs:
@@ -138,19 +158,51 @@ class Pairs:
         return float(sample.pow(2).mean().sqrt())
 
     def batch(self, idx, scale=1.0):
+        """Pairs idx -> (ids, lengths, features of their distinct frames, frame index per pair, types, truth)."""
         T = int(self.lengths[idx].max())
-        return (self.ids[idx, :T], self.lengths[idx], self.features[self.frame[idx]].float() * scale,
+        frames, frame_of = torch_unique(self.frame[idx])
+        return (self.ids[idx, :T], self.lengths[idx], self.features[frames].float() * scale, frame_of,
                 self.types[idx], self.truth[idx])
 
+    def frame_batches(self, torch, batch, generator):
+        """An epoch's batches: frames in random order, each batch the pairs of consecutive frames (about
+        `batch` pairs), so that every frame's V is computed once per epoch."""
+        order = torch.randperm(len(self.features), generator=generator)
+        rank = torch.empty_like(order)
+        rank[order] = torch.arange(len(order))
+        pairs = torch.argsort(rank[self.frame] * (len(self) + 1) + torch.randperm(len(self), generator=generator))
+        for start in range(0, len(pairs), batch):
+            yield pairs[start:start + batch]
 
-def evaluate(torch, net, part, border, scale, batch=256):
+
+def losses(torch, out, types, truth, kl_weights):
+    """Cross-entropy on the type and the weighted KL(truth || attention) terms; kl_weights = (layer 2, layer 1)."""
+    import torch.nn.functional as F
+    ce = F.cross_entropy(out["logits"], types)
+    kl = torch.zeros(())
+    for weight, layer in zip(kl_weights, (1, 0)):
+        if weight > 0:
+            log_p = torch.log(out["attention"][layer].clamp_min(1e-12))
+            kl = kl + weight * F.kl_div(log_p, truth, reduction="batchmean")
+    return ce, kl
+
+
+def torch_unique(frames):
+    import torch
+    unique, inverse = torch.unique(frames, return_inverse=True)
+    return unique, inverse
+
+
+def evaluate(torch, net, part, border, scale, kl_weights=(0.0, 0.0), batch=256):
     net.eval()
-    probs, maps = [], []
+    probs, maps, loss = [], [], 0.0
     with torch.no_grad():
         for start in range(0, len(part), batch):
             idx = torch.arange(start, min(start + batch, len(part)))
-            ids, lengths, feats, _, _ = part.batch(idx, scale)
-            out = net(ids, lengths, feats, border)
+            ids, lengths, feats, frame_of, types, truth = part.batch(idx, scale)
+            out = forward_shared(torch, net, ids, lengths, feats, frame_of, border)
+            ce, kl = losses(torch, out, types, truth, kl_weights)
+            loss += float(ce + kl) * len(idx)
             probs.append(out["probabilities"])
             maps.append(out["attention"][1])
     predicted = torch.cat(probs).argmax(-1).numpy()
@@ -158,7 +210,20 @@ def evaluate(torch, net, part, border, scale, batch=256):
     labels = part.types.numpy()
     summary = metrics.attention_summary(part.truth.numpy(), attention, labels)
     return {"type_accuracy": metrics.type_accuracy(predicted, labels), "attention_accuracy": summary["accuracy"],
-            "precision": summary["precision"], "recall": summary["recall"]}
+            "precision": summary["precision"], "recall": summary["recall"], "loss": loss / len(part)}
+
+
+def evaluate_model(directory, model_path, split="test", features=None, border=0, threads=2):
+    """The PyTorch twin of h2rat_eval's main numbers (type accuracy, attention accuracy at tau 0.5) for a
+    saved model on one split: tests compare the two to catch a divergence between training and the engine."""
+    import torch
+    from h2rat_py import model as h2m
+    torch.set_num_threads(threads)
+    net, info = h2m.load_model(model_path)
+    samples = [s for s in dataset.load_index(directory) if s.split == split]
+    pairs = dataset.load_or_make_pairs(directory)
+    part = Pairs(torch, directory, samples, pairs, info["vocabulary"], dataset.FeatureCache.open(directory, features))
+    return evaluate(torch, net, part, border, 1.0)
 
 
 def train(args):
@@ -198,28 +263,22 @@ def train(args):
                     attention_dim=args.attention)
     optimiser = torch.optim.Adam(net.parameters(), lr=args.lr, weight_decay=args.weight_decay)
     generator = torch.Generator().manual_seed(args.seed)
-    best, best_state, best_epoch, history, stale = -1.0, None, 0, [], 0
+    kl_weights = (args.kl, args.kl_layer1)
+    # Early stopping on the validation loss (the training objective on held-out seeds), not on the attention
+    # metric: a near-uniform map scores ~0.5 on it (recall 1), so an untrained epoch would look good.
+    best, best_state, best_epoch, history, stale = float("inf"), None, 0, [], 0
     for epoch in range(1, args.epochs + 1):
         net.train()
         t0 = time.time()
-        order = torch.randperm(len(fit), generator=generator)
         total, total_ce, total_kl, steps = 0.0, 0.0, 0.0, 0
-        for start in range(0, len(fit), args.batch):
-            idx = order[start:start + args.batch]
-            ids, lengths, feats, types, truth = fit.batch(idx, scale)
+        for idx in fit.frame_batches(torch, args.batch, generator):
+            ids, lengths, feats, frame_of, types, truth = fit.batch(idx, scale)
             if args.word_dropout > 0:
                 drop = (torch.rand(ids.shape, generator=generator) < args.word_dropout) & (ids > 0)
                 ids = torch.where(drop, torch.full_like(ids, text.UNK_ID), ids)
-            out = net(ids, lengths, feats, args.border)
-            ce = F.cross_entropy(out["logits"], types)
-            loss = ce
-            kl = torch.zeros(())
-            for weight, layer in ((args.kl, 1), (args.kl_layer1, 0)):
-                if weight > 0:
-                    log_p = torch.log(out["attention"][layer].clamp_min(1e-12))
-                    term = F.kl_div(log_p, truth, reduction="batchmean")
-                    kl = kl + weight * term
-            loss = loss + kl
+            out = forward_shared(torch, net, ids, lengths, feats, frame_of, args.border)
+            ce, kl = losses(torch, out, types, truth, kl_weights)
+            loss = ce + kl
             optimiser.zero_grad()
             loss.backward()
             optimiser.step()
@@ -227,21 +286,20 @@ def train(args):
             total_ce += float(ce)
             total_kl += float(kl)
             steps += 1
-        v = evaluate(torch, net, val, args.border, scale)
-        score = (v["type_accuracy"] + v["attention_accuracy"]) / 2
+        v = evaluate(torch, net, val, args.border, scale, kl_weights)
         history.append({"epoch": epoch, "loss": total / steps, "cross_entropy": total_ce / steps,
                         "kl": total_kl / steps, "seconds": round(time.time() - t0, 2), **{f"val_{k}": round(x, 5)
-                        for k, x in v.items()}, "val_score": round(score, 5)})
+                        for k, x in v.items()}})
         print(f"epoch {epoch:3d}  loss {total / steps:.4f} (ce {total_ce / steps:.4f} kl {total_kl / steps:.4f})  "
-              f"val type {v['type_accuracy']:.4f} attention {v['attention_accuracy']:.4f}  "
+              f"val loss {v['loss']:.4f} type {v['type_accuracy']:.4f} attention {v['attention_accuracy']:.4f}  "
               f"{time.time() - t0:.1f} s", file=sys.stderr, flush=True)
-        if score > best + 1e-6:
-            best, best_epoch, stale = score, epoch, 0
+        if v["loss"] < best - 1e-6:
+            best, best_epoch, stale = v["loss"], epoch, 0
             best_state = {k: t.detach().clone() for k, t in net.state_dict().items()}
         else:
             stale += 1
             if stale >= args.patience:
-                print(f"train.py: no better validation score for {args.patience} epochs; stopping", file=sys.stderr)
+                print(f"train.py: no better validation loss for {args.patience} epochs; stopping", file=sys.stderr)
                 break
     net.load_state_dict(best_state)
     final_val = evaluate(torch, net, val, args.border, scale)
