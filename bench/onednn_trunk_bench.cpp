@@ -10,6 +10,16 @@
 // int8 uses the calibration beside the trunk when there is one, else calibrates on the benchmark's frames
 // (in a scratch folder) and says so. Run from the source root. Shared machines vary between runs: compare
 // engines only within one run.
+#if !defined(H2RAT_WITH_ONEDNN)
+// This build has no oneDNN backend (libdnnl-dev absent or H2RAT_WITH_ONEDNN=OFF): nothing to time.
+#include <cstdio>
+int main() {
+  std::fprintf(stderr, "onednn_trunk_bench: this build has no oneDNN backend (H2RAT_WITH_ONEDNN=OFF)\n");
+  return 2;
+}
+#else
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -39,9 +49,16 @@ using h2rat::bench::Timing;
 struct Row {
   std::string engine, precision, note;
   Timing per_frame;
+  Timing cpu_per_frame;   // process CPU time (all threads): fairer than wall time on a loaded machine
   double max_error = -1;  // relative L2 vs OpenCV dnn fp32, worst frame
   bool ran = false;
 };
+
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 double relative_l2(const std::vector<float>& a, const std::vector<float>& b) {
   double num = 0, den = 0;
@@ -89,9 +106,11 @@ Row time_encoder(h2rat::FrameEncoder& encoder, const std::string& label, const s
   for (int r = 0; r < rounds; ++r) {
     std::fprintf(stderr, "\r%s %s: round %d/%d   ", label.c_str(), row.precision.c_str(), r + 1, rounds);
     for (const cv::Mat& frame : frames) {
+      const double cpu_start = process_cpu_seconds();
       const auto start = std::chrono::steady_clock::now();
       const bool ok = encoder.encode(frame, f.data()).ok();
       row.per_frame.seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      row.cpu_per_frame.seconds.push_back(process_cpu_seconds() - cpu_start);
       if (!ok) return row;
     }
   }
@@ -244,6 +263,7 @@ int run(int rounds, int threads, const std::string& images_where, const std::str
       if (r.ran) {
         e["median_s"] = r.per_frame.median();
         e["min_s"] = r.per_frame.min();
+        e["cpu_median_s"] = r.cpu_per_frame.median();
         e["max_s"] = r.per_frame.max();
         e["max_rel_l2_vs_opencv"] = r.max_error;
         e["speedup_vs_opencv_fp32"] = opencv_median / r.per_frame.median();
@@ -257,16 +277,17 @@ int run(int rounds, int threads, const std::string& images_where, const std::str
               frames.size(), rounds, threads);
   std::printf("CPU: %s (%s), oneDNN ISA %s; 1-min load average at start %.1f\n", machine.cpu.c_str(),
               machine.simd.c_str(), cpu.isa.c_str(), machine.load_average);
-  std::printf("\n| engine | precision | median s/frame | range | x OpenCV fp32 | rel L2 vs OpenCV | note |\n"
-              "|---|---|---|---|---|---|---|\n");
+  std::printf("\n| engine | precision | median s/frame | range | CPU s/frame | x OpenCV fp32 | rel L2 vs OpenCV | note |\n"
+              "|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
     if (!r.ran) {
-      std::printf("| %s | %s | - | - | - | - | not run: %s |\n", r.engine.c_str(), r.precision.c_str(), r.note.c_str());
+      std::printf("| %s | %s | - | - | - | - | - | not run: %s |\n", r.engine.c_str(), r.precision.c_str(),
+                  r.note.c_str());
       continue;
     }
-    std::printf("| %s | %s | %.3f | %.3f-%.3f | %.2f | %.2g | %s |\n", r.engine.c_str(), r.precision.c_str(),
-                r.per_frame.median(), r.per_frame.min(), r.per_frame.max(), opencv_median / r.per_frame.median(),
-                r.max_error, r.note.c_str());
+    std::printf("| %s | %s | %.3f | %.3f-%.3f | %.3f | %.2f | %.2g | %s |\n", r.engine.c_str(), r.precision.c_str(),
+                r.per_frame.median(), r.per_frame.min(), r.per_frame.max(), r.cpu_per_frame.median(),
+                opencv_median / r.per_frame.median(), r.max_error, r.note.c_str());
   }
   return 0;
 }
@@ -288,3 +309,4 @@ int main(int argc, char** argv) {
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   return run(rounds, threads, images, trunk, json_output, dump_dir);
 }
+#endif  // H2RAT_WITH_ONEDNN
