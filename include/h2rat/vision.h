@@ -45,8 +45,9 @@ class FrameEncoder {
   virtual ~FrameEncoder() = default;
   static Status open(const EncoderOptions& options, std::unique_ptr<FrameEncoder>& out) noexcept;
 
-  // Any 8-bit BGR, grey or BGRA image (16-bit is scaled to 8-bit), any size: it is resized to 448x448 and
-  // preprocessed as the manifest says. Writes kFeatureCount floats, region-major.
+  // Any 8-bit BGR, grey or BGRA image (16-bit is scaled to 8-bit, 32-bit float is read as 0..1), any size:
+  // it is resized to 448x448 and preprocessed as the manifest says. Writes kFeatureCount floats,
+  // region-major. bad_image for an empty or 0-sized image or another depth or channel count.
   virtual Status encode(const cv::Mat& image, float* features) noexcept = 0;
   virtual const EncoderInfo& info() const noexcept = 0;
 };
