@@ -30,15 +30,16 @@ void render_scene(benchmark::State& state, scene::Scenario scenario, int width, 
   scene::SceneWorld s = scene::make_scene_world(scenario, 7);
   render::OffscreenRenderer renderer(render::RenderOptions{supersample});
   const render::Camera camera = s.layout.camera.resized(width, height);
+  const render::Shadows shadows = scene::scene_shadows(*s.world, s.layout);
   std::vector<VisualInstance> visuals;
   s.world->visuals(visuals);
-  renderer.render_color(visuals, camera, s.layout.lighting);  // first use loads meshes: not timed
+  renderer.render_color(visuals, camera, s.layout.lighting, &shadows);  // first use loads meshes: not timed
   renderer.render_ids(visuals, camera);
   for (auto _ : state) {
     // Gathering the visuals from the world is part of every frame.
     visuals.clear();
     s.world->visuals(visuals);
-    if (pass != kIdsOnly) benchmark::DoNotOptimize(renderer.render_color(visuals, camera, s.layout.lighting));
+    if (pass != kIdsOnly) benchmark::DoNotOptimize(renderer.render_color(visuals, camera, s.layout.lighting, &shadows));
     if (pass != kColorOnly) benchmark::DoNotOptimize(renderer.render_ids(visuals, camera));
   }
   state.counters["visuals"] = static_cast<double>(visuals.size());

@@ -3,7 +3,8 @@
 
 Everything here is generated from simple formulas so the outputs can be regenerated and reviewed:
   gear_z{N}.obj          spur gear with N trapezoidal teeth and a bore; origin at the centre of the bottom face
-  gear_z{N}_missing.obj  the same gear with three neighbouring teeth ground off (the factory's defective part)
+  gear_z{N}_missing.obj  the same gear with about 30 % of its teeth (in one run) ground off: the defective part,
+                         plain to see even in the 448x448 frame
   cup.obj                hollow tumbler (open top, wall and bottom), origin at the centre of its base
   cup_water.obj          the water body that fills cup.obj to 80 % of its inner height (matches the inner wall)
   bottle.obj             closed bottle with shoulder and neck (lathe), origin at the base centre
@@ -189,7 +190,7 @@ def main():
     for teeth, tip, thick in ((12, 0.042, 0.020), (16, 0.052, 0.020), (20, 0.062, 0.022)):
         good, root = gear(teeth, tip, thick, bore_radius=0.30 * tip)
         good.write(os.path.join(args.out, "gear_z%d.obj" % teeth))
-        bad, _ = gear(teeth, tip, thick, bore_radius=0.30 * tip, missing=(1, 2, 3))
+        bad, _ = gear(teeth, tip, thick, bore_radius=0.30 * tip, missing=tuple(range(1, 1 + round(0.3 * teeth))))
         bad.write(os.path.join(args.out, "gear_z%d_missing.obj" % teeth))
         written.append("gear_z%d: tip %.4f root %.4f thickness %.4f" % (teeth, tip, root, thick))
     cup().write(os.path.join(args.out, "cup.obj"))

@@ -140,15 +140,77 @@ void OffscreenRenderer::draw(const VisualInstance& v, const Eigen::Matrix4d& vie
   glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.indices.size()), GL_UNSIGNED_INT, mesh.indices.data());
 }
 
+void OffscreenRenderer::draw_shadows(const std::vector<VisualInstance>& visuals, const Eigen::Matrix4d& view,
+                                     const Lighting& lighting, const Shadows& shadows) {
+  const Eigen::Vector3d l = lighting.key_direction.cast<double>().normalized();
+  if (l.z() < 0.05) return;  // a grazing or low light: no sensible shadow on a horizontal plane
+  std::vector<const VisualInstance*> casters;
+  for (const VisualInstance& v : visuals) {
+    if (v.shape == nullptr || v.shape->alpha < 1.0f) continue;
+    if (std::find(shadows.caster_ids.begin(), shadows.caster_ids.end(), v.entity_id) != shadows.caster_ids.end()) {
+      casters.push_back(&v);
+    }
+  }
+  if (casters.empty()) return;
+  glDisable(GL_LIGHTING);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  glDepthMask(GL_FALSE);
+  glDepthFunc(GL_LEQUAL);
+  glEnable(GL_POLYGON_OFFSET_FILL);
+  glPolygonOffset(-2.0f, -4.0f);  // in front of the coplanar surface it falls on
+  glEnable(GL_STENCIL_TEST);
+  glDisable(GL_CULL_FACE);        // flattened shapes have no front and back
+  glColor4f(0, 0, 0, shadows.darkness);
+  for (const ShadowPlane& plane : shadows.planes) {
+    glClear(GL_STENCIL_BUFFER_BIT);
+    glStencilFunc(GL_EQUAL, 0, 0xff);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);  // darken each pixel once however many casters overlap
+    // Clip to the rectangle: four world-space planes, loaded with the view as modelview.
+    glLoadMatrixd(view.data());
+    const GLdouble clip[4][4] = {{1, 0, 0, -plane.min_xy.x()}, {-1, 0, 0, plane.max_xy.x()},
+                                 {0, 1, 0, -plane.min_xy.y()}, {0, -1, 0, plane.max_xy.y()}};
+    for (int i = 0; i < 4; ++i) {
+      glClipPlane(GL_CLIP_PLANE0 + i, clip[i]);
+      glEnable(GL_CLIP_PLANE0 + i);
+    }
+    // Projection along the light onto z = h: p' = p - (p.z - h) / l.z * l.
+    Eigen::Matrix4d flatten = Eigen::Matrix4d::Identity();
+    const double h = plane.z + 0.002;  // over thin decals lying on the surface
+    flatten(0, 2) = -l.x() / l.z(), flatten(0, 3) = l.x() / l.z() * h;
+    flatten(1, 2) = -l.y() / l.z(), flatten(1, 3) = l.y() / l.z() * h;
+    flatten(2, 2) = 0.0, flatten(2, 3) = h;
+    const Eigen::Matrix4d shadow_view = view * flatten;
+    for (const VisualInstance* v : casters) {
+      if (v->pose.translation().z() <= plane.z + 0.002) continue;  // below the plane: it casts nothing on it
+      Eigen::Vector3f scale;
+      const IndexedMesh& mesh = meshes_.mesh_for(*v->shape, scale);
+      Eigen::Matrix4d model = v->pose.matrix().cast<double>();
+      model.col(0) *= scale.x(), model.col(1) *= scale.y(), model.col(2) *= scale.z();
+      const Eigen::Matrix4d modelview = shadow_view * model;
+      glLoadMatrixd(modelview.data());
+      glVertexPointer(3, GL_FLOAT, 0, mesh.positions.data());
+      glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.indices.size()), GL_UNSIGNED_INT, mesh.indices.data());
+    }
+    for (int i = 0; i < 4; ++i) glDisable(GL_CLIP_PLANE0 + i);
+  }
+  glDisable(GL_STENCIL_TEST);
+  glDisable(GL_POLYGON_OFFSET_FILL);
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_BLEND);
+  glEnable(GL_LIGHTING);
+}
+
 cv::Mat OffscreenRenderer::render_color(const std::vector<VisualInstance>& visuals, const Camera& camera,
-                                        const Lighting& lighting) {
+                                        const Lighting& lighting, const Shadows* shadows) {
   const int s = options_.supersample;
   const Intrinsics& in = camera.intrinsics();
   const Camera big = camera.resized(in.width * s, in.height * s);
   unsigned char* pixels = make_current(in.width * s, in.height * s, 0);
 
   glClearColor(lighting.background.x(), lighting.background.y(), lighting.background.z(), 1.0f);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glCullFace(GL_BACK);
@@ -181,6 +243,11 @@ cv::Mat OffscreenRenderer::render_color(const std::vector<VisualInstance>& visua
   glDisable(GL_BLEND);
   glDepthMask(GL_TRUE);
   for (const auto& item : near_first(opaque)) draw(*item.second, view, false);
+  if (shadows != nullptr) {
+    glDisableClientState(GL_NORMAL_ARRAY);
+    draw_shadows(visuals, view, lighting, *shadows);
+    glEnableClientState(GL_NORMAL_ARRAY);
+  }
   std::stable_sort(translucent.begin(), translucent.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
   glEnable(GL_BLEND);

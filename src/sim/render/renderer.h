@@ -34,6 +34,19 @@ struct Lighting {
   float specular = 0.15f;                                               // white highlight strength
 };
 
+// Shadows cast by the key light onto horizontal rectangles (a table top, a conveyor belt): the casters'
+// geometry flattened onto the plane along the light and drawn darkening, each pixel once (stencil), clipped
+// to the rectangle. Cheap and exact for flat supports, which is where shadows tell a person what rests where.
+struct ShadowPlane {
+  double z = 0.0;                      // height of the surface (world)
+  Eigen::Vector2d min_xy, max_xy;      // its extent
+};
+struct Shadows {
+  std::vector<ShadowPlane> planes;
+  std::vector<int> caster_ids;  // entity ids whose shapes cast shadows (objects, arm links)
+  float darkness = 0.45f;       // fraction of the light taken away in the shadow
+};
+
 struct RenderOptions {
   int supersample = 2;  // colour pass rendered at this many times the size per axis (1 = no anti-aliasing)
 };
@@ -46,7 +59,8 @@ class OffscreenRenderer {
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
 
   // The lit colour image at the camera's size, CV_8UC3, BGR.
-  cv::Mat render_color(const std::vector<VisualInstance>& visuals, const Camera& camera, const Lighting& lighting);
+  cv::Mat render_color(const std::vector<VisualInstance>& visuals, const Camera& camera, const Lighting& lighting,
+                       const Shadows* shadows = nullptr);
 
   // The id buffer at the camera's size, CV_16UC1: the entity id of the nearest surface per pixel, 0 where the
   // background shows. Entity ids must be in 0..65535.
@@ -57,6 +71,8 @@ class OffscreenRenderer {
   unsigned char* make_current(int width, int height, int pass);  // pass 0 colour, 1 ids
   void draw(const VisualInstance& v, const Eigen::Matrix4d& view, bool for_ids);
   void load_camera(const Camera& camera, Eigen::Matrix4d& view);
+  void draw_shadows(const std::vector<VisualInstance>& visuals, const Eigen::Matrix4d& view,
+                    const Lighting& lighting, const Shadows& shadows);
 
   RenderOptions options_;
   std::unique_ptr<Context> context_;

@@ -140,6 +140,9 @@ SceneLayout make_factory(std::uint32_t seed) {
 
   const Conveyor conveyor{0.46 + rng.uniform(-0.005, 0.005), top + 0.065, 0.17, 0.80};
   L.objects.push_back(make_conveyor(conveyor, top));
+  L.shadow_planes.push_back({top, Eigen::Vector2d(0.30 - 0.46, -0.85), Eigen::Vector2d(0.30 + 0.46, 0.85)});
+  L.shadow_planes.push_back({conveyor.belt_top, Eigen::Vector2d(conveyor.cx - conveyor.belt_half_width, -conveyor.half_length),
+                             Eigen::Vector2d(conveyor.cx + conveyor.belt_half_width, conveyor.half_length)});
 
   // Bins on the bench in front of the conveyor; which side is red varies with the seed.
   const bool red_on_right = rng.coin();

@@ -209,6 +209,7 @@ SceneLayout make_kitchen(std::uint32_t seed) {
   L.objects.push_back(std::move(carpet));
   const Vector3f wood = rng.jitter(pick(rng, kWoodColors), 0.08);
   L.objects.push_back(make_table("table", {0.35, 0.0}, {0.94, 1.20}, top, 0.04, wood, wood * 0.7f, 0.06));
+  L.shadow_planes.push_back({top, Eigen::Vector2d(0.35 - 0.47, -0.60), Eigen::Vector2d(0.35 + 0.47, 0.60)});
 
   // Counter and sink along the back wall, behind the person.
   const Vector3d sink(1.82, 0.62 + rng.uniform(-0.06, 0.06), 0.90);

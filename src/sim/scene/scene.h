@@ -64,6 +64,7 @@ struct SceneLayout {
   Eigen::Isometry3d arm_base = Eigen::Isometry3d::Identity();  // bottom of link_base in the world
   double work_surface_z = 0.0;  // height of the table / bench top the objects stand on
   render::Lighting lighting;
+  std::vector<render::ShadowPlane> shadow_planes;  // flat supports that receive shadows (table, belt)
   // The robot's HD camera at 1280x720; use camera.resized(448, 448) for the model's frame (same vertical
   // field of view and pose; the square frame is the centre of the wide one).
   render::Camera camera = render::Camera(1280, 720, 1.0, Eigen::Isometry3d::Identity());

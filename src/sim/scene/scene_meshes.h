@@ -15,7 +15,7 @@ struct GearMesh {
   int teeth;
   double tip_radius, root_radius, thickness;
 };
-// gear_z<teeth>.obj and gear_z<teeth>_missing.obj (teeth 1..3 ground off); origin at the bottom face centre.
+// gear_z<teeth>.obj and gear_z<teeth>_missing.obj (teeth 1..round(0.3 * teeth) ground off); origin at the bottom face centre.
 constexpr GearMesh kGears[] = {{12, 0.042, 0.0304, 0.020}, {16, 0.052, 0.0410, 0.020}, {20, 0.062, 0.0513, 0.022}};
 
 }  // namespace h2rat::sim::scene::meshes

@@ -19,12 +19,22 @@ SceneWorld make_scene_world(Scenario scenario, std::uint32_t seed, bool with_arm
   return s;
 }
 
+render::Shadows scene_shadows(const World& world, const SceneLayout& layout) {
+  render::Shadows shadows;
+  shadows.planes = layout.shadow_planes;
+  for (const Entity& e : world.entities()) {
+    if (e.kind == EntityKind::object || e.kind == EntityKind::arm_link) shadows.caster_ids.push_back(e.id);
+  }
+  return shadows;
+}
+
 RenderedView render_view(const World& world, const SceneLayout& layout, render::OffscreenRenderer& renderer,
                          int width, int height) {
   RenderedView view{layout.camera.resized(width, height), {}, {}};
   std::vector<VisualInstance> visuals;
   world.visuals(visuals);
-  view.color = renderer.render_color(visuals, view.camera, layout.lighting);
+  const render::Shadows shadows = scene_shadows(world, layout);
+  view.color = renderer.render_color(visuals, view.camera, layout.lighting, &shadows);
   view.ids = renderer.render_ids(visuals, view.camera);
   return view;
 }

@@ -31,6 +31,9 @@ struct RenderedView {
   cv::Mat ids;    // CV_16UC1 entity ids, 0 = background
 };
 
+// Shadows of the objects and the arm on the layout's flat supports.
+render::Shadows scene_shadows(const World& world, const SceneLayout& layout);
+
 // Renders the world as it is now through the layout's camera at width x height.
 RenderedView render_view(const World& world, const SceneLayout& layout, render::OffscreenRenderer& renderer,
                          int width, int height);
