@@ -152,6 +152,23 @@ class Pairs:
     def __len__(self):
         return len(self.types)
 
+    @classmethod
+    def from_arrays(cls, torch, features, ids, frame_of, types, truth):
+        """A part built from arrays (for benchmarks and tests): features [F, 196, 512] fp16, ids: token id lists."""
+        self = cls.__new__(cls)
+        self.features = torch.from_numpy(np.asarray(features, np.float16))
+        T = max(len(x) for x in ids)
+        padded = np.zeros((len(ids), T), np.int64)
+        for i, seq in enumerate(ids):
+            padded[i, :len(seq)] = seq
+        self.ids = torch.from_numpy(padded)
+        self.lengths = torch.tensor([len(x) for x in ids], dtype=torch.int64)
+        self.frame = torch.tensor(frame_of, dtype=torch.int64)
+        self.types = torch.tensor(types, dtype=torch.int64)
+        self.truth = torch.from_numpy(np.asarray(truth, np.float32))
+        self.skipped = 0
+        return self
+
     def rms(self):
         """Root mean square of the features (the scale they are trained at; folded into W_i at export)."""
         sample = self.features[:: max(1, len(self.features) // 256)].float()
@@ -226,6 +243,29 @@ def evaluate_model(directory, model_path, split="test", features=None, border=0,
     return evaluate(torch, net, part, border, 1.0)
 
 
+def train_epoch(torch, net, optimiser, fit, scale, args, generator, kl_weights):
+    """One pass over the fit part; returns the mean loss, cross-entropy and KL term."""
+    from h2rat_py import text
+    net.train()
+    total, total_ce, total_kl, steps = 0.0, 0.0, 0.0, 0
+    for idx in fit.frame_batches(torch, args.batch, generator):
+        ids, lengths, feats, frame_of, types, truth = fit.batch(idx, scale)
+        if args.word_dropout > 0:
+            drop = (torch.rand(ids.shape, generator=generator) < args.word_dropout) & (ids > 0)
+            ids = torch.where(drop, torch.full_like(ids, text.UNK_ID), ids)
+        out = forward_shared(torch, net, ids, lengths, feats, frame_of, args.border)
+        ce, kl = losses(torch, out, types, truth, kl_weights)
+        loss = ce + kl
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+        total += float(loss)
+        total_ce += float(ce)
+        total_kl += float(kl)
+        steps += 1
+    return total / steps, total_ce / steps, total_kl / steps
+
+
 def train(args):
     import torch
     import torch.nn.functional as F
@@ -270,27 +310,12 @@ def train(args):
     for epoch in range(1, args.epochs + 1):
         net.train()
         t0 = time.time()
-        total, total_ce, total_kl, steps = 0.0, 0.0, 0.0, 0
-        for idx in fit.frame_batches(torch, args.batch, generator):
-            ids, lengths, feats, frame_of, types, truth = fit.batch(idx, scale)
-            if args.word_dropout > 0:
-                drop = (torch.rand(ids.shape, generator=generator) < args.word_dropout) & (ids > 0)
-                ids = torch.where(drop, torch.full_like(ids, text.UNK_ID), ids)
-            out = forward_shared(torch, net, ids, lengths, feats, frame_of, args.border)
-            ce, kl = losses(torch, out, types, truth, kl_weights)
-            loss = ce + kl
-            optimiser.zero_grad()
-            loss.backward()
-            optimiser.step()
-            total += float(loss)
-            total_ce += float(ce)
-            total_kl += float(kl)
-            steps += 1
+        total, total_ce, total_kl = train_epoch(torch, net, optimiser, fit, scale, args, generator, kl_weights)
         v = evaluate(torch, net, val, args.border, scale, kl_weights)
-        history.append({"epoch": epoch, "loss": total / steps, "cross_entropy": total_ce / steps,
-                        "kl": total_kl / steps, "seconds": round(time.time() - t0, 2), **{f"val_{k}": round(x, 5)
+        history.append({"epoch": epoch, "loss": total, "cross_entropy": total_ce,
+                        "kl": total_kl, "seconds": round(time.time() - t0, 2), **{f"val_{k}": round(x, 5)
                         for k, x in v.items()}})
-        print(f"epoch {epoch:3d}  loss {total / steps:.4f} (ce {total_ce / steps:.4f} kl {total_kl / steps:.4f})  "
+        print(f"epoch {epoch:3d}  loss {total:.4f} (ce {total_ce:.4f} kl {total_kl:.4f})  "
               f"val loss {v['loss']:.4f} type {v['type_accuracy']:.4f} attention {v['attention_accuracy']:.4f}  "
               f"{time.time() - t0:.1f} s", file=sys.stderr, flush=True)
         if v["loss"] < best - 1e-6:
