@@ -1,7 +1,8 @@
 # h2rat_eval: scores a model on a dataset directory (issue 7's metrics). The metric code is a small library so
 # that tests/train can check it.
 add_library(h2rat_eval_metrics STATIC ${CMAKE_CURRENT_SOURCE_DIR}/attention_metric.cpp
-                                      ${CMAKE_CURRENT_SOURCE_DIR}/pr_plot.cpp)
+                                      ${CMAKE_CURRENT_SOURCE_DIR}/pr_plot.cpp
+                                      ${CMAKE_CURRENT_SOURCE_DIR}/figure.cpp)
 target_include_directories(h2rat_eval_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(h2rat_eval_metrics PUBLIC h2rat)
 h2rat_target_defaults(h2rat_eval_metrics)

@@ -26,6 +26,7 @@
 
 #include "attention_metric.h"
 #include "dataset.h"
+#include "figure.h"
 #include "h2rat/h2rat.h"
 #include "h2rat/vision.h"
 #include "pr_plot.h"
@@ -41,7 +42,7 @@ using namespace h2rat_eval;
 
 struct Options {
   std::string dir, model = "models/h2rat-jaco.safetensors", split = "test", features, trunk;
-  std::string backend = "auto", precision = "auto", plot, reminders;
+  std::string backend = "auto", precision = "auto", plot, reminders, figure;
   int threads = 0, border_ring = -1, frames_per_reminder = 0;
   bool encode = false, json_out = false, allow_mismatch = false;
 };
@@ -258,7 +259,8 @@ int run(const Options& o) {
   Condition off, on;
   off.border = 0;
   on.border = o.border_ring >= 0 ? o.border_ring : (model->default_border() > 0 ? model->default_border() : 1);
-  const int primary_border = model->default_border();
+  // The headline numbers are those of the model's default border (what the engine does unless told otherwise).
+  const Condition* primary_condition = model->default_border() == on.border ? &on : &off;
   AttentionMetric uniform, objects;
   bool objects_available = true;
   std::array<float, h2rat::kNumRegions> uniform_attention{}, objects_attention{};
@@ -270,6 +272,9 @@ int run(const Options& o) {
   std::vector<float> features(h2rat::kFeatureCount);
   int skipped = 0;
   std::string first_skip;
+  // --figure: per type, the first pair the model types right (else the first of that type).
+  std::array<FigureRow, h2rat::kNumTypes> figure_rows{};
+  std::array<int, h2rat::kNumTypes> figure_state{};  // 0 none, 1 a wrong one, 2 a right one
   h2rat_progress::Bar bar("evaluating", pairs.size(), "pairs");
   std::size_t done = 0;
   for (const std::string& f : frame_order) {
@@ -288,6 +293,18 @@ int run(const Options& o) {
         }
         c->confusion.add(s.type, a.type);
         c->attention.add(s.type, s.attention.data(), a.attention.data());
+        const int t = static_cast<int>(s.type);
+        const int state = a.type == s.type ? 2 : 1;
+        if (!o.figure.empty() && c == primary_condition && state > figure_state[t]) {
+          figure_state[t] = state;
+          FigureRow& row = figure_rows[t];
+          row.frame_path = o.dir + "/" + s.frame;
+          row.label = std::string(h2rat::type_name(s.type)) + " (" + s.case_id + ", " + s.id + "): answered " +
+                      h2rat::type_name(a.type);
+          row.reminder = pairs[k].reminder;
+          std::copy(a.attention.begin(), a.attention.end(), row.robot.begin());
+          std::copy(s.attention.begin(), s.attention.end(), row.human.begin());
+        }
       }
       if (!usable) {
         ++skipped;
@@ -305,7 +322,13 @@ int run(const Options& o) {
   }
   bar.finish();
   if (skipped) std::fprintf(stderr, "h2rat_eval: %d pairs not scored (first: %s)\n", skipped, first_skip.c_str());
-  const Condition& primary = primary_border == on.border ? on : off;
+  const Condition& primary = *primary_condition;
+  if (!o.figure.empty()) {
+    std::vector<FigureRow> rows;
+    for (int t = 0; t < h2rat::kNumTypes; ++t)
+      if (figure_state[t]) rows.push_back(figure_rows[t]);
+    if (Status s = draw_attention_figure(o.figure, rows); !s) return fail(s);
+  }
 
   if (!o.plot.empty()) {
     static const int colors[4][3] = {{200, 90, 30}, {40, 140, 40}, {30, 30, 200}, {160, 40, 160}};
@@ -381,6 +404,8 @@ int main(int argc, char** argv) {
                  "model's default, or 1 when that is 0)")->check(CLI::Range(0, 6));
   app.add_option("--plot", o.plot, "Write the P-R curves over tau to this PNG");
   app.add_flag("--json", o.json_out, "Print the results as JSON");
+  app.add_option("--figure", o.figure, "Write a picture like the paper's Figure 3 (per type: frame, robot and "
+                 "human attention) to this PNG");
   app.add_option("--reminders", o.reminders, "Score every reminder of this TSV (columns case, reminder) on the "
                  "frames of its case");
   app.add_option("--frames-per-reminder", o.frames_per_reminder, "With --reminders: at most N frames per reminder "

@@ -44,7 +44,8 @@ struct Options {
 
 int fail(const Status& s) {
   std::fprintf(stderr, "h2rat_extract: %s\n", s.message());
-  return s.code() == StatusCode::invalid_argument ? 2 : 1;
+  // 2: the input is wrong (fix the data or the command); 1: anything else.
+  return s.code() == StatusCode::invalid_argument || s.code() == StatusCode::not_found ? 2 : 1;
 }
 
 struct Listed {
