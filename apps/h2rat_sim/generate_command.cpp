@@ -1,0 +1,228 @@
+// h2rat_sim generate --out DIR --per-case N --seed S [--workers 2]
+// Writes a dataset in docs/dataset-format.md's layout: frames/<id>.png, truth/<id>.json, index.jsonl.
+// Sample k of every case uses scene seed S + k; the split is by that seed (odd k: test), never by frame.
+// Worker processes (fork, each with its own OSMesa context and worlds) take every W-th sample; a sample is
+// complete once its truth file exists (written after its frame, renamed into place), so an interrupted run
+// picks up where it stopped. index.jsonl is rewritten from the complete samples at the end.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "command.h"
+#include "sim/cases/sample.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace h2rat::sim;
+
+struct GenerateArgs {
+  std::string out;
+  int per_case = 0;
+  long long seed = 0;
+  int workers = 2;
+  std::vector<std::string> only;
+};
+
+struct Job {
+  const cases::CaseInfo* info;
+  std::uint32_t seed;
+  bool test;
+  std::string id;
+};
+
+std::vector<Job> jobs_for(const GenerateArgs& a) {
+  std::vector<Job> jobs;
+  for (int k = 0; k < a.per_case; ++k) {
+    for (const cases::CaseInfo& c : cases::all_cases()) {
+      if (!a.only.empty() && std::find(a.only.begin(), a.only.end(), c.id) == a.only.end()) continue;
+      const auto seed = static_cast<std::uint32_t>(a.seed + k);
+      char id[64];
+      std::snprintf(id, sizeof id, "%s-%010u", c.id.c_str(), seed);
+      jobs.push_back({&c, seed, k % 2 == 1, id});
+    }
+  }
+  return jobs;
+}
+
+bool complete(const fs::path& dir, const Job& j) {
+  return fs::exists(dir / "truth" / (j.id + ".json")) && fs::exists(dir / "frames" / (j.id + ".png"));
+}
+
+bool write_atomic(const fs::path& path, const std::string& data) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << data;
+    if (!f) return false;
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  return !ec;
+}
+
+// One worker: its share of the jobs; reports one byte per finished job ('+' done, '!' failed) on `report`.
+int worker(const fs::path& dir, const std::vector<Job>& jobs, int index, int count, int report) {
+  render::OffscreenRenderer renderer;
+  for (size_t i = static_cast<size_t>(index); i < jobs.size(); i += static_cast<size_t>(count)) {
+    const Job& j = jobs[i];
+    if (complete(dir, j)) continue;
+    char status = '+';
+    try {
+      cases::Sample s = cases::make_sample(*j.info, j.seed, renderer);
+      std::vector<unsigned char> png;
+      cv::imencode(".png", s.frame, png);
+      const fs::path frame = dir / "frames" / (j.id + ".png");
+      if (!write_atomic(frame, std::string(png.begin(), png.end()))) throw std::runtime_error("cannot write " + frame.string());
+      s.truth_json["split"] = j.test ? "test" : "train";
+      const fs::path truth = dir / "truth" / (j.id + ".json");
+      if (!write_atomic(truth, s.truth_json.dump() + "\n")) throw std::runtime_error("cannot write " + truth.string());
+    } catch (const std::exception& e) {
+      status = '!';
+      std::ofstream(dir / "failures.log", std::ios::app) << j.id << "\t" << e.what() << "\n";
+    }
+    if (write(report, &status, 1) != 1) return 1;
+  }
+  return 0;
+}
+
+void progress(long done, long total, long failed, double seconds, long fresh) {
+  const int width = 40;
+  const int filled = total ? static_cast<int>(width * done / total) : width;
+  const double rate = seconds > 0 ? fresh / seconds : 0;
+  const double eta = rate > 0 ? (total - done) / rate : 0;
+  std::fprintf(stderr, "\r[%s%s] %ld/%ld  %.2f samples/s  ETA %dm%02ds  failed %ld ", std::string(filled, '#').c_str(),
+               std::string(width - filled, '.').c_str(), done, total, rate, static_cast<int>(eta) / 60,
+               static_cast<int>(eta) % 60, failed);
+  std::fflush(stderr);
+}
+
+int write_index(const fs::path& dir, const std::vector<Job>& jobs, long& written) {
+  std::string index;
+  written = 0;
+  for (const Job& j : jobs) {
+    if (!complete(dir, j)) continue;
+    nlohmann::json line = {{"id", j.id}, {"case", j.info->id}, {"type", cases::type_name(j.info->type)},
+                           {"split", j.test ? "test" : "train"}, {"frame", "frames/" + j.id + ".png"},
+                           {"truth", "truth/" + j.id + ".json"}, {"scenario", scene::scenario_name(j.info->scenario)},
+                           {"seed", j.seed}};
+    index += line.dump() + "\n";
+    ++written;
+  }
+  return write_atomic(dir / "index.jsonl", index) ? 0 : 1;
+}
+
+int run_generate(const GenerateArgs& a) {
+  if (a.per_case < 1) {
+    std::cerr << "h2rat_sim generate: --per-case must be at least 1\n";
+    return 2;
+  }
+  if (a.seed < 0 || a.seed + a.per_case > 0xffffffffLL) {
+    std::cerr << "h2rat_sim generate: --seed + --per-case must stay within 0..4294967295\n";
+    return 2;
+  }
+  if (a.workers < 1 || a.workers > 64) {
+    std::cerr << "h2rat_sim generate: --workers must be in 1..64\n";
+    return 2;
+  }
+  for (const std::string& id : a.only) {
+    try {
+      cases::find_case(id);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "h2rat_sim generate: --case: " << e.what() << "\n";
+      return 2;
+    }
+  }
+  const fs::path dir(a.out);
+  std::error_code ec;
+  fs::create_directories(dir / "frames", ec);
+  fs::create_directories(dir / "truth", ec);
+  if (ec || !fs::is_directory(dir / "truth")) {
+    std::cerr << "h2rat_sim generate: cannot create '" << a.out << "': " << ec.message() << "\n";
+    return 1;
+  }
+  const std::vector<Job> jobs = jobs_for(a);
+  long done = 0;
+  for (const Job& j : jobs) done += complete(dir, j);
+  const long already = done;
+  int pipes[2];
+  if (pipe(pipes) != 0) {
+    std::cerr << "h2rat_sim generate: pipe: " << std::strerror(errno) << "\n";
+    return 1;
+  }
+  std::fflush(nullptr);
+  std::vector<pid_t> children;
+  for (int w = 0; w < a.workers; ++w) {
+    const pid_t pid = fork();
+    if (pid < 0) {
+      std::cerr << "h2rat_sim generate: fork: " << std::strerror(errno) << "\n";
+      return 1;
+    }
+    if (pid == 0) {  // the child: no OSMesa context was made before the fork
+      close(pipes[0]);
+      _exit(worker(dir, jobs, w, a.workers, pipes[1]));
+    }
+    children.push_back(pid);
+  }
+  close(pipes[1]);
+  const auto start = std::chrono::steady_clock::now();
+  long failed = 0, fresh = 0;
+  progress(done, static_cast<long>(jobs.size()), failed, 0, 0);
+  char c;
+  while (read(pipes[0], &c, 1) == 1) {
+    ++done;
+    ++fresh;
+    if (c == '!') ++failed;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    progress(done, static_cast<long>(jobs.size()), failed, s, fresh);
+  }
+  close(pipes[0]);
+  int status = 0;
+  bool workers_ok = true;
+  for (pid_t pid : children) {
+    waitpid(pid, &status, 0);
+    workers_ok = workers_ok && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::fprintf(stderr, "\n");
+  long written = 0;
+  if (write_index(dir, jobs, written) != 0) {
+    std::cerr << "h2rat_sim generate: cannot write index.jsonl\n";
+    return 1;
+  }
+  std::cout << nlohmann::json{{"samples", written}, {"requested", jobs.size()}, {"already_complete", already},
+                              {"generated", fresh - failed}, {"failed", failed}, {"seconds", seconds},
+                              {"samples_per_second", seconds > 0 ? (fresh - failed) / seconds : 0.0},
+                              {"workers", a.workers}}
+                   .dump()
+            << "\n";
+  if (failed) std::cerr << "h2rat_sim generate: " << failed << " samples failed, see " << (dir / "failures.log") << "\n";
+  return workers_ok && failed == 0 ? 0 : 1;
+}
+
+void add_generate(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("generate", "Write a dataset of abnormal executions (frames, attention truth, index)");
+  auto args = std::make_shared<GenerateArgs>();
+  cmd->add_option("--out", args->out, "dataset directory (created; resumed if it holds samples)")->required();
+  cmd->add_option("--per-case", args->per_case, "samples per case (sixteen cases)")->required();
+  cmd->add_option("--seed", args->seed, "first scene seed; sample k uses seed + k")->required();
+  cmd->add_option("--workers", args->workers, "worker processes (default 2: both cores)");
+  cmd->add_option("--case", args->only, "only these cases (repeatable)");
+  cmd->callback([args, &exit_code] { exit_code = run_generate(*args); });
+}
+
+const h2rat::sim_cli::Registrar registrar(add_generate);
+
+}  // namespace

@@ -1,0 +1,81 @@
+// h2rat_sim render --case ID --seed N --out FRAME.png --truth TRUTH.json [--video CLIP.mp4]
+// Runs one abnormal execution to its reminder moment; writes the 448x448 frame there and the attention truth.
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "command.h"
+#include "sim/cases/sample.h"
+
+namespace {
+
+struct RenderArgs {
+  std::string case_id, out, truth, video;
+  long long seed = 0;
+};
+
+int run_render(const RenderArgs& a) {
+  using namespace h2rat::sim;
+  if (a.seed < 0 || a.seed > 0xffffffffLL) {
+    std::cerr << "h2rat_sim render: --seed must be in 0..4294967295\n";
+    return 2;
+  }
+  const cases::CaseInfo* info = nullptr;
+  try {
+    info = &cases::find_case(a.case_id);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "h2rat_sim render: --case: " << e.what() << "\n";
+    return 2;
+  }
+  try {
+    render::OffscreenRenderer renderer;
+    cases::SampleOptions options;
+    options.clip = !a.video.empty();
+    const cases::Sample s = cases::make_sample(*info, static_cast<std::uint32_t>(a.seed), renderer, options);
+    if (!cv::imwrite(a.out, s.frame)) {
+      std::cerr << "h2rat_sim render: cannot write '" << a.out << "'\n";
+      return 1;
+    }
+    std::ofstream truth(a.truth);
+    truth << s.truth_json.dump() << "\n";
+    if (!truth) {
+      std::cerr << "h2rat_sim render: cannot write '" << a.truth << "'\n";
+      return 1;
+    }
+    if (!a.video.empty()) {
+      cv::VideoWriter writer(a.video, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), options.clip_fps,
+                             cv::Size(cases::kFrameSize, cases::kFrameSize));
+      if (!writer.isOpened()) {
+        std::cerr << "h2rat_sim render: cannot open a video writer for '" << a.video << "'\n";
+        return 1;
+      }
+      for (const cv::Mat& f : s.clip) writer.write(f);
+    }
+    std::cout << nlohmann::json{{"case", info->id}, {"seed", a.seed}, {"moment", s.truth_json["moment"]},
+                                {"target_pixels", s.truth.target_pixels}, {"boxes", s.truth_json["boxes"]}}
+                     .dump()
+              << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "h2rat_sim render: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+void add_render(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("render", "Run an abnormal case to its reminder moment; write the frame and attention truth");
+  auto args = std::make_shared<RenderArgs>();
+  cmd->add_option("--case", args->case_id, "case id, K-A1 ... F-S2")->required();
+  cmd->add_option("--seed", args->seed, "scene seed (0..4294967295)")->required();
+  cmd->add_option("--out", args->out, "the 448x448 frame at the moment, PNG")->required();
+  cmd->add_option("--truth", args->truth, "attention truth, JSON (docs/dataset-format.md)")->required();
+  cmd->add_option("--video", args->video, "a clip around the moment (2 s before, 1 s after), MP4");
+  cmd->callback([args, &exit_code] { exit_code = run_render(*args); });
+}
+
+const h2rat::sim_cli::Registrar registrar(add_render);
+
+}  // namespace

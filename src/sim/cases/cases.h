@@ -1,0 +1,100 @@
+// The sixteen abnormal executions of issue 6: the catalogue (fixed ids, types, attention targets), and running
+// one case on one scene seed to its reminder moment (the first physical state where a person would speak) or
+// on to the end (to judge that, left alone, it fails its task).
+//
+// Every case is the nominal pick-and-place plan (nominal_plan.h) with one perturbation drawn from the seed
+// (how far off, when it starts, which wrong object); everything after set-up is physics (World::step).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "sim/cases/judge.h"
+#include "sim/scene/scene.h"
+
+namespace h2rat::sim::cases {
+
+enum class AbnormalType { wrong_action, wrong_pose, wrong_region, wrong_spatial_relation };
+const char* type_name(AbnormalType type);
+
+struct CaseInfo {
+  std::string id;  // "K-A1" ... "F-S2"
+  scene::Scenario scenario;
+  AbnormalType type;
+  std::string robot_does;  // the issue's table, for people
+  std::string human_looks_at;
+};
+
+// The sixteen cases in the issue's order.
+const std::vector<CaseInfo>& all_cases();
+// Throws std::invalid_argument naming the known ids when `id` is not one of them.
+const CaseInfo& find_case(const std::string& id);
+
+// What the person looks at: named groups, each some entities (ids in the world: "hand" is link_6 and the six
+// finger links) or a place on a surface (a disc, e.g. the spot the cup is put down on, the empty belt).
+struct AttentionTarget {
+  std::string name;
+  std::vector<int> entity_ids;
+  std::optional<scene::Place> place;  // a disc in the plane z = place.position.z
+};
+using AttentionTargets = std::vector<AttentionTarget>;
+
+struct RunOptions {
+  bool stop_at_moment = true;  // false: run the plan to its end (and judge it)
+  double max_time = 25.0;      // simulated seconds
+  // Called every `frame_interval` simulated seconds (for video clips); the bool says the moment has passed.
+  std::function<void(const World&, double time, bool after_moment)> on_frame;
+  double frame_interval = 1.0 / 15.0;
+  // With stop_at_moment: run on this long past the moment (the end of a clip) before stopping.
+  double continue_after_moment = 0.0;
+  // Called once, at the moment, with the world in that state (the sample frame is rendered here).
+  std::function<void(const World&)> on_moment;
+};
+
+struct CaseResult {
+  bool moment_found = false;
+  double moment_time = 0.0;  // simulated seconds since the execution started
+  std::string moment_rule;   // the rule that fired, with the measured value
+  AttentionTargets targets;  // resolved at the moment
+  bool finished = false;     // the plan ran to its end (stop_at_moment = false)
+  Judgement judgement;       // the final state's judgement (when finished)
+  std::string plan_error;    // a planning failure (IK unreachable): the seed's variation is redrawn
+  std::uint32_t variation = 0;  // which draw of the perturbation was used
+};
+
+// One case on one scene, alive: the world stays at the moment (or the end) for rendering.
+class CaseExecution {
+ public:
+  CaseExecution(const CaseInfo& info, std::uint32_t seed);
+  ~CaseExecution();
+  CaseExecution(const CaseExecution&) = delete;
+  CaseExecution& operator=(const CaseExecution&) = delete;
+
+  // Runs the case. Up to `max_variations` perturbation draws are tried (a fresh world each) when a plan
+  // cannot be solved or the moment never comes; the result says which one was used.
+  CaseResult run(const RunOptions& options = {}, int max_variations = 4);
+
+  const World& world() const;
+  World& world();
+  const scene::SceneLayout& layout() const;
+  const CaseInfo& info() const { return info_; }
+  std::uint32_t seed() const { return seed_; }
+
+ private:
+  struct State;
+  CaseResult run_once(const RunOptions& options, std::uint32_t variation);
+  const CaseInfo& info_;
+  std::uint32_t seed_;
+  std::unique_ptr<State> state_;
+};
+
+// The nominal execution (no perturbation, same set-up as the cases) run to its end and judged: what the
+// cases' "fails when left alone" is measured against.
+Judgement run_nominal(scene::Scenario scenario, std::uint32_t seed, double max_time = 25.0);
+
+}  // namespace h2rat::sim::cases
