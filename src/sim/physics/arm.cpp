@@ -527,8 +527,13 @@ void Arm::update_grasp(double dt) {
     return;
   }
   if (!options_.grasp_assist) return;
-  // Only while closing or holding closed (finger command above the current angles).
-  if (finger_target_ <= 0.05) return;
+  // Only while the command squeezes: closing, or held closed beyond where the fingers are. Opening
+  // fingers that still touch the object must not take hold of it again.
+  if (finger_target_ <= 0.05 || finger_target_ < finger_angles().maxCoeff() + 0.05) {
+    grasp_contact_steps_ = 0;
+    grasp_candidate_ = nullptr;
+    return;
+  }
   try_grasp();
 }
 
