@@ -52,6 +52,12 @@ def main():
 
     # Interrupted extraction (--limit), then resumed: the second run encodes only the rest.
     run([args.extract, data, "--limit", "3"])
+    # What a kill between a row's data and its line leaves: a partial row in the .f16, half a line in the list.
+    tag0 = [n[:-5] for n in os.listdir(os.path.join(data, "features")) if n.endswith(".json")][0]
+    with open(os.path.join(data, "features", tag0 + ".f16"), "ab") as f:
+        f.write(b"\x01" * 5000)
+    with open(os.path.join(data, "features", tag0 + ".frames.tsv"), "a") as f:
+        f.write("frames/synthetic-kitchen-00")
     p = run([args.extract, data])
     check(" 3 cached, 5 to encode" in p.stderr, "extraction resumes after the rows already cached")
     tags = sorted(n[:-5] for n in os.listdir(os.path.join(data, "features")) if n.endswith(".json"))
