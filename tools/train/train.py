@@ -290,8 +290,8 @@ def train(args):
     cache = dataset.FeatureCache.open(args.directory, args.features)
     fit = Pairs(torch, args.directory, fit_samples, train_pairs, vocabulary, cache)
     val = Pairs(torch, args.directory, val_samples, train_pairs, vocabulary, cache)
-    print(f"train.py: {len(fit)} training pairs ({len(fit_samples)} frames), {len(val)} validation pairs "
-          f"({len(val_samples)} frames), vocabulary {len(vocabulary)} words, features {cache.tag}"
+    print(f"train.py: {len(fit)} training pairs ({len(fit_samples)} samples on {len(fit.features)} frames), "
+          f"{len(val)} validation pairs ({len(val_samples)} samples on {len(val.features)} frames), vocabulary {len(vocabulary)} words, features {cache.tag}"
           + (f", {fit.skipped + val.skipped} pairs without tokens skipped" if fit.skipped + val.skipped else ""),
           file=sys.stderr)
 
@@ -341,7 +341,8 @@ def train(args):
             "index_sha256": sha256_of(os.path.join(args.directory, "index.jsonl")),
             "pairs_sha256": sha256_of(os.path.join(args.directory, "pairs.tsv")),
             "features": cache.tag, "features_isa": cache.meta.get("isa", ""),
-            "train_frames": len(fit_samples), "validation_frames": len(val_samples),
+            "train_samples": len(fit_samples), "validation_samples": len(val_samples),
+            "train_frames": len(fit.features), "validation_frames": len(val.features),
             "train_pairs": len(fit), "validation_pairs": len(val)}),
         "training.command": "/usr/bin/python3 tools/train/train.py " + " ".join(sys.argv[1:]),
         "training.recipe": json.dumps({
