@@ -149,6 +149,35 @@ TEST(Renderer, ColourFrameIsLitDeterministicAndTranslucentShapesBlend) {
   EXPECT_NEAR(g[0], g[2], 25);
 }
 
+// A cube above a floor casts its shadow where the key light says, onto the floor only inside the plane's
+// rectangle, and leaves the rest of the frame (and the id buffer) as it was.
+TEST(Renderer, ShadowsFallAlongTheKeyLightInsideTheirPlane) {
+  const VisualShape floor = box(3.0f, 3.0f, 0.02f, {0.6f, 0.6f, 0.6f}), cube = box(0.1f, 0.1f, 0.1f);
+  const std::vector<VisualInstance> visuals = {instance(floor, {0.5f, 0.1f, -0.01f}, 1),
+                                               instance(cube, {0.5f, 0.1f, 0.3f}, 2)};
+  Lighting light;
+  light.key_direction = Eigen::Vector3f(0.0f, 1.0f, 1.0f).normalized();  // towards the light: +y, 45 deg up
+  Shadows shadows;
+  shadows.planes.push_back({0.0, Eigen::Vector2d(-1.0, -1.0), Eigen::Vector2d(1.0, 0.0)});  // y <= 0 only
+  shadows.caster_ids = {2};
+  const Camera cam = Camera::looking_at(320, 240, 1.0, Eigen::Vector3d(0.5, -1.5, 2.0), Eigen::Vector3d(0.5, 0.0, 0.0));
+  OffscreenRenderer r;
+  const cv::Mat plain = r.render_color(visuals, cam, light), shaded = r.render_color(visuals, cam, light, &shadows);
+  auto grey_at = [&](const cv::Mat& img, const Eigen::Vector3d& p) {
+    const auto q = cam.project(p);
+    const cv::Vec3b c = img.at<cv::Vec3b>(static_cast<int>(q->pixel.y()), static_cast<int>(q->pixel.x()));
+    return (c[0] + c[1] + c[2]) / 3.0;
+  };
+  // Shadows fall away from the light: the cube's centre (z 0.3) lands on z = 0 at y = 0.1 - 0.3 = -0.2.
+  // 45 % of the light removed in linear RGB is about 24 % in the sRGB frame.
+  EXPECT_LT(grey_at(shaded, {0.5, -0.2, 0.0}), 0.85 * grey_at(plain, {0.5, -0.2, 0.0}));
+  EXPECT_EQ(grey_at(shaded, {0.0, -0.6, 0.0}), grey_at(plain, {0.0, -0.6, 0.0}));  // lit floor elsewhere
+  // Light from -y puts the shadow at y = +0.4, outside the plane's rectangle: no shadow drawn at all.
+  light.key_direction = Eigen::Vector3f(0.0f, -1.0f, 1.0f).normalized();
+  const cv::Mat plain2 = r.render_color(visuals, cam, light), outside = r.render_color(visuals, cam, light, &shadows);
+  EXPECT_EQ(cv::norm(plain2, outside, cv::NORM_INF), 0.0);
+}
+
 TEST(Renderer, RefusesBadInput) {
   OffscreenRenderer r;
   const VisualShape b = box(0.1f, 0.1f, 0.1f);
