@@ -35,8 +35,6 @@ void tiled_product(const Lhs& lhs, const Rhs& rhs, Matrix& out) {
   }
 }
 
-inline double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
-
 }  // namespace
 
 void build_input_table(const float* embedding, const float* weight_ih, const float* bias_ih,
@@ -59,12 +57,12 @@ void FrameFeatures::resize(const ModelDims& dims) {
 void Scratch::resize(const ModelDims& dims) {
   const int d = dims.hidden_dim, k = dims.attention_dim;
   gates.setZero(4 * d);
+  gate.setZero(d);
   h.setZero(d);
   c.setZero(d);
   u.setZero(d);
   q.setZero(k);
   v.setZero(d);
-  hidden.setZero(k, kNumRegions);
   scores.setZero(kNumRegions);
   logits.setZero(kNumTypes);
 }
@@ -78,21 +76,20 @@ void encode_frame(const Weights& w, const float* features, FrameFeatures& out) n
 }
 
 void run_lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) noexcept {
-  const int d = w.dims.hidden_dim;
+  const Eigen::Index d = w.dims.hidden_dim;
   s.h.setZero();
   s.c.setZero();
   for (int t = 0; t < count; ++t) {
-    s.gates.noalias() = w.recurrent * s.h;
-    s.gates += w.input_table.col(ids[t]);
-    // PyTorch gate order: input, forget, cell (g), output.
-    for (int j = 0; j < d; ++j) {
-      const double i = sigmoid(s.gates[j]);
-      const double f = sigmoid(s.gates[d + j]);
-      const double g = std::tanh(s.gates[2 * d + j]);
-      const double o = sigmoid(s.gates[3 * d + j]);
-      s.c[j] = f * s.c[j] + i * g;
-      s.h[j] = o * std::tanh(s.c[j]);
-    }
+    // z = P[:, id] + W_hh h (h = 0 before the first token).
+    s.gates = w.input_table.col(ids[t]);
+    if (t > 0) s.gates.noalias() += w.recurrent * s.h;
+    // PyTorch gate order: input, forget, cell (g), output. sigmoid(x) = 1 / (1 + e^-x) and
+    // tanh(x) = 2 sigmoid(2x) - 1 use Eigen's vectorised double exp (its tanh is scalar for double).
+    auto z = [&](int block) { return s.gates.segment(block * d, d).array(); };
+    s.gate.array() = (1.0 + (-2.0 * z(2)).exp()).inverse() * 2.0 - 1.0;           // g = tanh(z_g)
+    s.gate.array() *= (1.0 + (-z(0)).exp()).inverse();                            // i g
+    s.c.array() = (1.0 + (-z(1)).exp()).inverse() * s.c.array() + s.gate.array();  // c = f c + i g
+    s.h.array() = (1.0 + (-z(3)).exp()).inverse() * ((1.0 + (-2.0 * s.c.array()).exp()).inverse() * 2.0 - 1.0);
   }
   s.u = s.h.cast<float>();
 }
@@ -102,10 +99,12 @@ void attend(const Weights& w, const FrameFeatures& frame, int layer, int border,
   const AttentionWeights& a = w.attention[layer];
   s.q.noalias() = a.reminder * s.u;
   s.q += a.reminder_bias;
-  // h = tanh(W_I V (+) q): the frame half was computed by encode_frame, the reminder half is one GEMV.
-  s.hidden = (frame.projected[layer].colwise() + s.q).array().tanh().matrix();
-  s.scores.noalias() = s.hidden.transpose() * a.score;
-  s.scores.array() += a.score_bias;
+  // score_j = W_P tanh(W_I V_j + q) + b_P: the frame half W_I V was computed by encode_frame, the reminder
+  // half q is one GEMV. Column by column, so Eigen vectorises the tanh (through a colwise-broadcast
+  // expression it falls back to one scalar call per element, 2/3 of assess's time) and fuses it into the dot.
+  const Matrix& projected = frame.projected[layer];
+  for (Eigen::Index j = 0; j < kNumRegions; ++j)
+    s.scores[j] = a.score.dot((projected.col(j) + s.q).array().tanh().matrix()) + a.score_bias;
   Eigen::Map<Vector> p(attention, kNumRegions);
   p = s.scores;
   softmax(attention, kNumRegions);

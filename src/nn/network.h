@@ -38,8 +38,9 @@ struct Weights {
   //
   // The recurrence runs in double: R's small components (|R_j| ~ 1e-3) come out of up to 32 steps of
   // cancelling sums, where float32 loses about 3e-8 absolute, i.e. 3e-5 relative (PyTorch's own float32
-  // LSTM does the same), more than the 1e-5 the parity tests ask. In double R is float-exact. The price is
-  // one double GEMV of 4d x d per token.
+  // LSTM does the same), more than the 1e-5 the parity tests ask. In double R is float-exact. (Keeping W_hh
+  // in float and widening it column by column inside the product measured 1.8x slower than Eigen's double
+  // GEMV, even at d = 512 where the double matrix no longer fits the L2 cache.)
   MatrixD input_table;
   MatrixD recurrent;      // W_hh [4d, d], gate blocks i, f, g, o (PyTorch order)
   Matrix image_proj;      // W_i [d, 512]
@@ -64,8 +65,8 @@ struct FrameFeatures {
 // Per-workspace buffers for one reminder.
 struct Scratch {
   VectorD gates, h, c;    // LSTM: [4d], [d], [d]; R = h after the last token
+  VectorD gate;           // [d], one activated gate at a time
   Vector u, q, v;         // attention query [d], W_Q u + b_Q [k], attended image vector [d]
-  Matrix hidden;          // tanh(W_I V (+) q), [k, 196]
   Vector scores;          // [196]
   Vector logits;          // [4]
   void resize(const ModelDims& dims);
