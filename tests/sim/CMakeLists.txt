@@ -2,5 +2,11 @@
 file(GLOB _sim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${_sim_tests})
   get_filename_component(_name ${src} NAME_WE)
-  h2rat_add_gtest(NAME sim_${_name} SOURCES ${src} LABELS sim LIBS h2rat_simulator TIMEOUT 600)
+  # test_<name>_slow.cpp: also labelled slow (over ~20 s; ctest -LE slow skips them).
+  if(_name MATCHES "_slow$")
+    set(_labels sim slow)
+  else()
+    set(_labels sim)
+  endif()
+  h2rat_add_gtest(NAME sim_${_name} SOURCES ${src} LABELS ${_labels} LIBS h2rat_simulator TIMEOUT 600)
 endforeach()
