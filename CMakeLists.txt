@@ -48,6 +48,8 @@ set(H2RAT_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_subdirectory(src)
 add_subdirectory(apps)
+# Install rules, the CMake package h2rat::h2rat, pkg-config and CPack (.deb): cmake/H2ratInstall.cmake.
+include(H2ratInstall)
 
 if(H2RAT_BUILD_TESTS)
   enable_testing()

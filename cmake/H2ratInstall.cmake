@@ -1,0 +1,81 @@
+# Installing h2rat for other projects (issue 8): `cmake --install BUILD [--prefix P]` puts
+#   include/h2rat/*.h, lib/libh2rat.so*, lib/cmake/h2rat/ (find_package(h2rat CONFIG) -> h2rat::h2rat),
+#   lib/pkgconfig/h2rat.pc, bin/h2rat_* (the apps install themselves), share/h2rat/models/ (the shipped
+#   model, when models/ has one), share/h2rat/third_party_weights/ (the trunk set-up script, its README and
+#   SHA-256 file; the exporter it runs goes to share/h2rat/tools/trunk/).
+# `cpack -G DEB` (from BUILD) makes a .deb of the same; its dependencies come from dpkg-shlibdeps.
+# Included from the top-level CMakeLists.txt after every target exists.
+include(CMakePackageConfigHelpers)
+
+set(H2RAT_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/h2rat)
+set(H2RAT_DATADIR ${CMAKE_INSTALL_DATADIR}/h2rat)
+
+# ---- the library and its headers, exported as h2rat::h2rat ----------------------------------------------
+install(TARGETS h2rat EXPORT h2ratTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} NAMELINK_COMPONENT Development
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${H2RAT_SOURCE_DIR}/include/h2rat DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        FILES_MATCHING PATTERN "*.h")
+install(EXPORT h2ratTargets NAMESPACE h2rat:: DESTINATION ${H2RAT_INSTALL_CMAKEDIR})
+configure_package_config_file(${H2RAT_SOURCE_DIR}/cmake/h2ratConfig.cmake.in
+                              ${CMAKE_BINARY_DIR}/h2ratConfig.cmake
+                              INSTALL_DESTINATION ${H2RAT_INSTALL_CMAKEDIR} PATH_VARS H2RAT_DATADIR)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/h2ratConfigVersion.cmake
+                                 VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/h2ratConfig.cmake ${CMAKE_BINARY_DIR}/h2ratConfigVersion.cmake
+        DESTINATION ${H2RAT_INSTALL_CMAKEDIR})
+
+# pkg-config: the prefix is computed from the .pc file's own place, so `--prefix` at install time works.
+file(RELATIVE_PATH H2RAT_PC_PREFIX_FROM_PCDIR /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
+string(REGEX REPLACE "/$" "" H2RAT_PC_PREFIX_FROM_PCDIR "${H2RAT_PC_PREFIX_FROM_PCDIR}")
+configure_file(${H2RAT_SOURCE_DIR}/cmake/h2rat.pc.in ${CMAKE_BINARY_DIR}/h2rat.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/h2rat.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# Installed apps find libh2rat next to them whatever the prefix (a temp prefix, /opt/h2rat...).
+foreach(app h2rat_infer h2rat_sim h2rat_eval h2rat_extract h2rat_calibrate h2rat_controller)
+  if(TARGET ${app})
+    set_property(TARGET ${app} PROPERTY INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+  endif()
+endforeach()
+
+# ---- data: the shipped model (when there is one) and the trunk's set-up ---------------------------------
+install(DIRECTORY ${H2RAT_SOURCE_DIR}/models/ DESTINATION ${H2RAT_DATADIR}/models
+        FILES_MATCHING PATTERN "*.safetensors" PATTERN "*.md")
+install(PROGRAMS ${H2RAT_SOURCE_DIR}/third_party_weights/get-vgg16-trunk.sh
+        DESTINATION ${H2RAT_DATADIR}/third_party_weights)
+install(FILES ${H2RAT_SOURCE_DIR}/third_party_weights/README.md
+              ${H2RAT_SOURCE_DIR}/third_party_weights/vgg16-trunk.sha256
+        DESTINATION ${H2RAT_DATADIR}/third_party_weights)
+# The script runs <its dir>/../tools/trunk/export_vgg16_onnx.py; keep that layout under share/h2rat.
+install(FILES ${H2RAT_SOURCE_DIR}/tools/trunk/export_vgg16_onnx.py ${H2RAT_SOURCE_DIR}/tools/trunk/vgg16_layout.py
+        DESTINATION ${H2RAT_DATADIR}/tools/trunk)
+# The trunk itself is third-party weights obtained by the script: not installed unless asked for (a site
+# that builds its own .deb for machines without network access).
+option(H2RAT_INSTALL_TRUNK "Also install third_party_weights/vgg16-trunk.onnx and its manifest" OFF)
+if(H2RAT_INSTALL_TRUNK)
+  install(FILES ${H2RAT_SOURCE_DIR}/third_party_weights/vgg16-trunk.onnx
+                ${H2RAT_SOURCE_DIR}/third_party_weights/vgg16-trunk.onnx.manifest.json
+          DESTINATION ${H2RAT_DATADIR}/third_party_weights)
+  install(FILES ${H2RAT_SOURCE_DIR}/third_party_weights/vgg16-trunk.onnx.int8-calibration.json
+          DESTINATION ${H2RAT_DATADIR}/third_party_weights OPTIONAL)
+endif()
+
+# ---- CPack: a Debian 12 package ---------------------------------------------------------------------------
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME h2rat)
+set(CPACK_PACKAGE_VENDOR "h2rat")
+set(CPACK_PACKAGE_CONTACT "h2rat maintainers <h2rat@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+# Runtime libraries (OpenCV, oneDNN, Bullet, urdfdom, assimp, OSMesa...) from the binaries themselves.
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libopencv-dnn406")
+# The trunk set-up script runs Debian's python3 with these.
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3, python3-numpy, python3-onnx, python3-h5py, python3-pip")
+set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
+    "A C++ inference engine for human-to-robot attention transfer: a reminder and a camera frame give the\n abnormal-execution type, an attention map and a correction. Run\n /usr/share/h2rat/third_party_weights/get-vgg16-trunk.sh once to obtain the VGG16 trunk.")
+include(CPack)

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Installs the build into a temporary prefix, then builds tests/install/consumer against it with CMake
+# (find_package(h2rat CONFIG)) and a one-file program with pkg-config, and runs both plus the installed
+# h2rat_infer. Fails on the first problem.
+#   bash tests/install/check_install.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+build=$1
+src=$2
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/h2rat_install_test.XXXXXX")
+trap 'rm -rf "$tmp"' EXIT
+prefix=$tmp/prefix
+model=$src/tests/core/fixtures/reference_model.safetensors
+
+echo "== cmake --install into $prefix"
+cmake --install "$build" --prefix "$prefix" > "$tmp/install.log" || { cat "$tmp/install.log"; exit 1; }
+for f in include/h2rat/h2rat.h include/h2rat/vision.h include/h2rat/monitor.h include/h2rat/status.h \
+         share/h2rat/third_party_weights/get-vgg16-trunk.sh share/h2rat/third_party_weights/README.md \
+         share/h2rat/third_party_weights/vgg16-trunk.sha256 share/h2rat/tools/trunk/export_vgg16_onnx.py \
+         bin/h2rat_infer; do
+  [ -e "$prefix/$f" ] || { echo "missing after install: $f"; exit 1; }
+done
+libdir=$(dirname "$(find "$prefix" -name 'libh2rat.so' | head -1)")
+[ -n "$libdir" ] || { echo "no libh2rat.so installed"; exit 1; }
+[ -f "$libdir/cmake/h2rat/h2ratConfig.cmake" ] || { echo "no CMake package in $libdir/cmake/h2rat"; exit 1; }
+[ -f "$libdir/pkgconfig/h2rat.pc" ] || { echo "no $libdir/pkgconfig/h2rat.pc"; exit 1; }
+
+echo "== installed h2rat_infer runs (finds libh2rat by its RPATH)"
+"$prefix/bin/h2rat_infer" --version
+
+echo "== CMake consumer: find_package(h2rat CONFIG), h2rat::h2rat"
+generator=()
+command -v ninja > /dev/null && generator=(-G Ninja)
+cmake -S "$src/tests/install/consumer" -B "$tmp/consumer" "${generator[@]}" -DCMAKE_PREFIX_PATH="$prefix" \
+      -DCMAKE_BUILD_TYPE=Release > "$tmp/configure.log" || { cat "$tmp/configure.log"; exit 1; }
+grep "h2rat .* from $prefix" "$tmp/configure.log" || { echo "found h2rat elsewhere than $prefix:"; cat "$tmp/configure.log"; exit 1; }
+cmake --build "$tmp/consumer" > "$tmp/build.log" || { cat "$tmp/build.log"; exit 1; }
+"$tmp/consumer/h2rat_consumer" "$model"
+
+echo "== pkg-config consumer"
+export PKG_CONFIG_PATH=$libdir/pkgconfig
+pkg-config --modversion h2rat
+# shellcheck disable=SC2046
+c++ -std=c++17 -o "$tmp/pc_consumer" "$src/tests/install/consumer/main.cpp" $(pkg-config --cflags --libs h2rat) \
+    -Wl,-rpath,"$libdir"
+"$tmp/pc_consumer" "$model"
+echo "install test: ok"
