@@ -90,6 +90,10 @@ constexpr long kMaxAllocationsPerPrimitive = 8;
 constexpr long kLargestOnednnAllocation = 1024;
 // Far below the smallest tensor of the trunk (pool5 alone is 401 KB): no activation or feature buffer.
 constexpr long kLargestEncodeAllocation = 64 * 1024;
+// A whole encode: oneDNN's maps (~6 per primitive, 19-20 primitives) plus cv::resize's tables and whatever
+// OpenCV's thread pool does for them (its count varies by a few blocks with scheduling).
+constexpr long kMaxEncodeAllocations = 200;
+constexpr long kMaxEncodeBytes = 128 * 1024;
 
 std::unique_ptr<onednn::Vgg16Graph> build_graph(onednn::GraphPrecision precision) {
   const std::string trunk = onednn_test::trunk_or_empty();
@@ -125,7 +129,7 @@ void expect_graph_creates_no_buffers(onednn::GraphPrecision precision) {
 TEST(OnednnAllocations, Fp32GraphRunCreatesNoBuffers) { expect_graph_creates_no_buffers(onednn::GraphPrecision::fp32); }
 TEST(OnednnAllocations, Int8GraphRunCreatesNoBuffers) { expect_graph_creates_no_buffers(onednn::GraphPrecision::int8); }
 
-TEST(OnednnAllocations, EncodeAllocatesTheSameSmallAmountEveryFrame) {
+TEST(OnednnAllocations, EncodeAllocatesOnlySmallBookkeeping) {
   const std::string trunk = onednn_test::trunk_or_empty();
   if (trunk.empty()) GTEST_SKIP() << onednn_test::kNoTrunk;
   EncoderOptions options;
@@ -141,13 +145,13 @@ TEST(OnednnAllocations, EncodeAllocatesTheSameSmallAmountEveryFrame) {
   cv::randu(image, 0, 256);
   std::vector<float> features(kFeatureCount);
   ASSERT_TRUE(encoder->encode(image, features.data()).ok());
-  Counted runs[3];
+  Counted runs[4];
   for (Counted& c : runs)
     c = count_allocations([&] { EXPECT_TRUE(encoder->encode(image, features.data()).ok()); });
-  std::printf("  encode: %ld allocations, %ld bytes, largest %ld\n", runs[0].allocations, runs[0].bytes,
-              runs[0].largest);
   for (const Counted& c : runs) {
-    EXPECT_EQ(c.allocations, runs[0].allocations) << "allocations per frame must not change";
+    std::printf("  encode: %ld allocations, %ld bytes, largest %ld\n", c.allocations, c.bytes, c.largest);
+    EXPECT_LE(c.allocations, kMaxEncodeAllocations);
+    EXPECT_LE(c.bytes, kMaxEncodeBytes);
     EXPECT_LE(c.largest, kLargestEncodeAllocation) << "a tensor-sized buffer is allocated per frame";
   }
 }

@@ -26,22 +26,30 @@ class OnednnParity : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     trunk_ = onednn_test::trunk_or_empty();
-    if (trunk_.empty()) return;
-    images_ = onednn_test::test_image_paths(kMaxImages);
-    EncoderOptions options;
-    options.trunk_path = trunk_;
-    options.backend = Backend::opencv;
-    options.precision = Precision::fp32;
-    options.threads = kThreads;
-    std::unique_ptr<FrameEncoder> opencv;
-    const Status st = FrameEncoder::open(options, opencv);
-    ASSERT_TRUE(st.ok()) << st.message();
-    for (const std::string& path : images_) {
-      std::vector<float> f(kFeatureCount);
-      const Status e = opencv->encode(onednn_test::read_image(path), f.data());
-      ASSERT_TRUE(e.ok()) << path << ": " << e.message();
-      reference_[path] = std::move(f);
+    if (!trunk_.empty()) images_ = onednn_test::test_image_paths(kMaxImages);
+  }
+
+  // OpenCV dnn's features for every image, computed on first use (not for skipped tests).
+  static const std::vector<float>& reference(const std::string& path) {
+    if (reference_.empty()) {
+      EncoderOptions options;
+      options.trunk_path = trunk_;
+      options.backend = Backend::opencv;
+      options.precision = Precision::fp32;
+      options.threads = kThreads;
+      std::unique_ptr<FrameEncoder> opencv;
+      const Status st = FrameEncoder::open(options, opencv);
+      EXPECT_TRUE(st.ok()) << st.message();
+      for (const std::string& p : images_) {
+        std::vector<float> f(kFeatureCount, 0.f);
+        if (opencv) {
+          const Status e = opencv->encode(onednn_test::read_image(p), f.data());
+          EXPECT_TRUE(e.ok()) << p << ": " << e.message();
+        }
+        reference_[p] = std::move(f);
+      }
     }
+    return reference_.at(path);
   }
 
   void SetUp() override {
@@ -67,7 +75,7 @@ class OnednnParity : public ::testing::Test {
       std::vector<float> f(kFeatureCount, -1.f);
       const Status st = encoder.encode(onednn_test::read_image(path), f.data());
       ASSERT_TRUE(st.ok()) << path << ": " << st.message();
-      const double err = relative_l2(f, reference_.at(path));
+      const double err = relative_l2(f, reference(path));
       std::printf("  %s %s: relative L2 vs OpenCV dnn %.3g\n", precision_name(encoder.info().precision),
                   std::filesystem::path(path).filename().c_str(), err);
       EXPECT_LT(err, tolerance) << path;

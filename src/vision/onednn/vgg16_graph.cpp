@@ -289,7 +289,7 @@ void Vgg16Graph::Impl::build(const std::vector<VggConv>& convs, const Int8Ranges
     add_conv(convs[i], i, cur, ranges);
     if (convs[i].pool_after) add_pool(convs[i], cur);
   }
-  // pool5 -> region-major [row][col][channel] floats (NHWC with N = 1), dequantized for int8.
+  // pool5 -> region-major [row][col][channel] floats (NHWC with N = 1); converts bf16, int8 is fp32 already.
   const memory::desc output_md(nchw_dims(kFeatureChannels, kGridSize), dt::f32, tag::nhwc);
   add_reorder("output", cur, output_md, 1.f, /*layout_only=*/false);
   bind_memories();
