@@ -206,7 +206,7 @@ std::optional<ArmJoints> dropped_posture(const World& w, const ArmJoints& q, con
   const PostureProbe probe{w, scene::SceneLayout{}};
   std::optional<ArmJoints> best;
   double best_cost = 1e9;
-  for (int k = 0; k < 400; ++k) {
+  for (int k = 0; k < 800; ++k) {
     ArmJoints c = q;
     for (int j : joints) c[j] += rng.uniform(-1.4, 1.4);
     c = w.arm()->kinematics().clamp(c);
@@ -227,7 +227,7 @@ CaseSetup k_p2(const scene::SceneLayout& L, const World& w, Rng& rng) {
   // The posture at the end of the lift (IK), then an elbow drop from there.
   const Isometry3d lifted = plan[3].poses.back();
   const auto q_lift = planner.solve(lifted, w.arm()->q());
-  const auto dropped = q_lift ? dropped_posture(w, *q_lift, "link_4", top + 0.03, top + 0.05, {1, 2}, rng)
+  const auto dropped = q_lift ? dropped_posture(w, *q_lift, "link_4", top + 0.04, top + 0.11, {1, 2, 3}, rng)
                               : std::nullopt;
   Plan out(plan.begin(), plan.begin() + 4);
   if (dropped) {
@@ -346,7 +346,7 @@ CaseSetup f_a1(const scene::SceneLayout& L, const World& w, Rng& rng) {
   const double side = rng.coin() ? 1 : -1;  // along the belt (y): no rail in the way
   const double z = g.z() + p.grasp_height + rng.uniform(-0.01, 0.005);
   const Vector3d from = g - side * Vector3d(0, r + rng.uniform(0.05, 0.07), 0);
-  const Vector3d to = g + side * Vector3d(0, rng.uniform(0.06, 0.10), 0);
+  const Vector3d to = g + side * Vector3d(0, rng.uniform(0.10, 0.14), 0);
   Plan plan;
   Action approach = pick_and_place(p).front();
   approach.poses = {top_down_pose(Vector3d(from.x(), from.y(), z + 0.12), p.yaw)};
