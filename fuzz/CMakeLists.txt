@@ -16,6 +16,9 @@ endif()
 get_filename_component(H2RAT_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
+# Only for compiling api/ files that mention OpenCV types (h2rat/monitor.h); the targets never call into OpenCV,
+# and objects they do not reference are not linked from the static libraries.
+find_package(OpenCV 4 REQUIRED COMPONENTS core)
 
 set(_sanitize -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 add_compile_options(-Wall -Wextra ${_sanitize})
@@ -36,6 +39,7 @@ h2rat_fuzz_library(h2rat_fuzz_text ${H2RAT_ROOT}/src/text/*.cpp)
 h2rat_fuzz_library(h2rat_fuzz_io ${H2RAT_ROOT}/src/io/*.cpp)
 h2rat_fuzz_library(h2rat_fuzz_model ${H2RAT_ROOT}/src/nn/*.cpp ${H2RAT_ROOT}/src/api/*.cpp)
 target_link_libraries(h2rat_fuzz_model PUBLIC h2rat_fuzz_io h2rat_fuzz_text)
+target_include_directories(h2rat_fuzz_model SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # fuzz_<name>.cpp -> executable fuzz_<name>, linked with the libraries it exercises.
 set(_libs_tokenizer h2rat_fuzz_text)
