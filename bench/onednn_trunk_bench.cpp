@@ -120,10 +120,19 @@ Row time_encoder(h2rat::FrameEncoder& encoder, const std::string& label, const s
   return row;
 }
 
+// Removed at exit: the scratch folder int8_trunk() may create.
+struct ScratchDir {
+  fs::path path;
+  ~ScratchDir() {
+    std::error_code ec;
+    if (!path.empty()) fs::remove_all(path, ec);
+  }
+};
+
 // int8 needs a calibration file beside the trunk. Without one, calibrate on these frames in a scratch folder
 // holding links to the trunk (the user's folder is left alone).
 std::string int8_trunk(const std::string& trunk, const std::string& sha, const std::vector<std::string>& images,
-                       int threads, std::string& note) {
+                       int threads, ScratchDir& scratch, std::string& note) {
   h2rat::onednn::Int8Calibration existing;
   if (h2rat::onednn::read_int8_calibration(h2rat::onednn::int8_calibration_path(trunk), sha, existing)) {
     note = "calibration beside the trunk (" + existing.frames + ")";
@@ -131,6 +140,7 @@ std::string int8_trunk(const std::string& trunk, const std::string& sha, const s
   }
   const fs::path dir = fs::temp_directory_path() / ("h2rat-bench-int8-" + std::to_string(::getpid()));
   fs::create_directories(dir);
+  scratch.path = dir;
   const fs::path linked = dir / fs::path(trunk).filename();
   std::error_code ec;
   fs::create_symlink(fs::absolute(trunk), linked, ec);
@@ -210,10 +220,10 @@ int run(int rounds, int threads, const std::string& images_where, const std::str
     if (!rows.back().ran) return 1;
     rows.back().max_error = 0;
   }
-  std::string kernels;
+  ScratchDir scratch;
   for (h2rat::Precision p : {h2rat::Precision::fp32, h2rat::Precision::bf16, h2rat::Precision::int8}) {
     std::string path = trunk, note;
-    if (p == h2rat::Precision::int8) path = int8_trunk(trunk, manifest.sha256, image_paths, threads, note);
+    if (p == h2rat::Precision::int8) path = int8_trunk(trunk, manifest.sha256, image_paths, threads, scratch, note);
     std::unique_ptr<h2rat::FrameEncoder> encoder;
     const h2rat::Status s = path.empty() ? h2rat::Status::Error(h2rat::StatusCode::unsupported, "%s", note.c_str())
                                          : open(h2rat::Backend::onednn, p, path, encoder);
