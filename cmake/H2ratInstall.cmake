@@ -11,26 +11,28 @@ set(H2RAT_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/h2rat)
 set(H2RAT_DATADIR ${CMAKE_INSTALL_DATADIR}/h2rat)
 
 # ---- the library and its headers, exported as h2rat::h2rat ----------------------------------------------
+# Components: Runtime (library, h2rat_infer, data) and Development (headers, CMake package, pkg-config), so
+# the install test can install just those; other apps install in the default component; the .deb has all.
 install(TARGETS h2rat EXPORT h2ratTargets
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} NAMELINK_COMPONENT Development
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Runtime NAMELINK_COMPONENT Development
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Development
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${H2RAT_SOURCE_DIR}/include/h2rat DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-        FILES_MATCHING PATTERN "*.h")
-install(EXPORT h2ratTargets NAMESPACE h2rat:: DESTINATION ${H2RAT_INSTALL_CMAKEDIR})
+        COMPONENT Development FILES_MATCHING PATTERN "*.h")
+install(EXPORT h2ratTargets NAMESPACE h2rat:: DESTINATION ${H2RAT_INSTALL_CMAKEDIR} COMPONENT Development)
 configure_package_config_file(${H2RAT_SOURCE_DIR}/cmake/h2ratConfig.cmake.in
                               ${CMAKE_BINARY_DIR}/h2ratConfig.cmake
                               INSTALL_DESTINATION ${H2RAT_INSTALL_CMAKEDIR} PATH_VARS H2RAT_DATADIR)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/h2ratConfigVersion.cmake
                                  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/h2ratConfig.cmake ${CMAKE_BINARY_DIR}/h2ratConfigVersion.cmake
-        DESTINATION ${H2RAT_INSTALL_CMAKEDIR})
+        DESTINATION ${H2RAT_INSTALL_CMAKEDIR} COMPONENT Development)
 
 # pkg-config: the prefix is computed from the .pc file's own place, so `--prefix` at install time works.
 file(RELATIVE_PATH H2RAT_PC_PREFIX_FROM_PCDIR /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
 string(REGEX REPLACE "/$" "" H2RAT_PC_PREFIX_FROM_PCDIR "${H2RAT_PC_PREFIX_FROM_PCDIR}")
 configure_file(${H2RAT_SOURCE_DIR}/cmake/h2rat.pc.in ${CMAKE_BINARY_DIR}/h2rat.pc @ONLY)
-install(FILES ${CMAKE_BINARY_DIR}/h2rat.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+install(FILES ${CMAKE_BINARY_DIR}/h2rat.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig COMPONENT Development)
 
 # Installed apps find libh2rat next to them whatever the prefix (a temp prefix, /opt/h2rat...).
 foreach(app h2rat_infer h2rat_sim h2rat_eval h2rat_extract h2rat_calibrate h2rat_controller)
@@ -40,16 +42,16 @@ foreach(app h2rat_infer h2rat_sim h2rat_eval h2rat_extract h2rat_calibrate h2rat
 endforeach()
 
 # ---- data: the shipped model (when there is one) and the trunk's set-up ---------------------------------
-install(DIRECTORY ${H2RAT_SOURCE_DIR}/models/ DESTINATION ${H2RAT_DATADIR}/models
+install(DIRECTORY ${H2RAT_SOURCE_DIR}/models/ DESTINATION ${H2RAT_DATADIR}/models COMPONENT Runtime
         FILES_MATCHING PATTERN "*.safetensors" PATTERN "*.md")
 install(PROGRAMS ${H2RAT_SOURCE_DIR}/third_party_weights/get-vgg16-trunk.sh
-        DESTINATION ${H2RAT_DATADIR}/third_party_weights)
+        DESTINATION ${H2RAT_DATADIR}/third_party_weights COMPONENT Runtime)
 install(FILES ${H2RAT_SOURCE_DIR}/third_party_weights/README.md
               ${H2RAT_SOURCE_DIR}/third_party_weights/vgg16-trunk.sha256
-        DESTINATION ${H2RAT_DATADIR}/third_party_weights)
+        DESTINATION ${H2RAT_DATADIR}/third_party_weights COMPONENT Runtime)
 # The script runs <its dir>/../tools/trunk/export_vgg16_onnx.py; keep that layout under share/h2rat.
 install(FILES ${H2RAT_SOURCE_DIR}/tools/trunk/export_vgg16_onnx.py ${H2RAT_SOURCE_DIR}/tools/trunk/vgg16_layout.py
-        DESTINATION ${H2RAT_DATADIR}/tools/trunk)
+        DESTINATION ${H2RAT_DATADIR}/tools/trunk COMPONENT Runtime)
 # The trunk itself is third-party weights obtained by the script: not installed unless asked for (a site
 # that builds its own .deb for machines without network access).
 option(H2RAT_INSTALL_TRUNK "Also install third_party_weights/vgg16-trunk.onnx and its manifest" OFF)

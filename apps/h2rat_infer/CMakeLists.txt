@@ -6,4 +6,4 @@ target_link_libraries(h2rat_infer PRIVATE h2rat CLI11::CLI11 nlohmann_json::nloh
 target_compile_definitions(h2rat_infer PRIVATE H2RAT_SOURCE_DIR="${H2RAT_SOURCE_DIR}"
                                                H2RAT_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/h2rat")
 h2rat_target_defaults(h2rat_infer)
-install(TARGETS h2rat_infer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS h2rat_infer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Runtime)

@@ -4,6 +4,11 @@ third_party_weights/vgg16-trunk.onnx from vgg16-trunk.sha256), so h2rat_infer te
 (random weights) but exercise every path.
 
     /usr/bin/python3 tests/infer/make_fixture_model.py OUT.safetensors
+    /usr/bin/python3 tests/infer/make_fixture_model.py OUT.safetensors --trainer-dims   # for benchmarks
+
+--trainer-dims writes instead a random head (seed 0) of the trainer's default size (tools/train/train.py:
+embed 64, hidden 256, attention 128) with the fixture's vocabulary and correction table, so latency
+benchmarks run on a head as big as the shipped one will be.
 """
 import os
 import sys
@@ -23,9 +28,20 @@ def real_trunk_sha256() -> str:
 
 
 def main() -> None:
-    if len(sys.argv) != 2:
+    if len(sys.argv) not in (2, 3) or (len(sys.argv) == 3 and sys.argv[2] != "--trainer-dims"):
         raise SystemExit(__doc__)
-    tensors, meta = h2m.read_safetensors(os.path.join(ROOT, "tests", "core", "fixtures", "reference_model.safetensors"))
+    fixture = os.path.join(ROOT, "tests", "core", "fixtures", "reference_model.safetensors")
+    if len(sys.argv) == 3:
+        import json
+        import torch
+        _, info = h2m.load_model(fixture)
+        torch.manual_seed(0)
+        net = h2m.H2RAT(vocab_size=len(info["vocabulary"]), embed_dim=64, hidden_dim=256, attention_dim=128)
+        h2m.save_model(sys.argv[1], net, info["vocabulary"], real_trunk_sha256(), border=info["border"],
+                       correction_table=info["correction_table"],
+                       metadata={"h2rat_fixture.note": "random head of the trainer's default size"})
+        return
+    tensors, meta = h2m.read_safetensors(fixture)
     meta = dict(meta)
     meta["h2rat.trunk_sha256"] = real_trunk_sha256()
     meta["h2rat_fixture.note"] = "tests/infer/make_fixture_model.py: reference weights, real trunk SHA-256"

@@ -12,7 +12,12 @@ prefix=$tmp/prefix
 model=$src/tests/core/fixtures/reference_model.safetensors
 
 echo "== cmake --install into $prefix"
-cmake --install "$build" --prefix "$prefix" > "$tmp/install.log" || { cat "$tmp/install.log"; exit 1; }
+# Only the Runtime and Development components (library, h2rat_infer, data; headers, CMake package, .pc): the
+# other apps need not be built for this test.
+for component in Runtime Development; do
+  cmake --install "$build" --prefix "$prefix" --component $component >> "$tmp/install.log" ||
+    { cat "$tmp/install.log"; exit 1; }
+done
 for f in include/h2rat/h2rat.h include/h2rat/vision.h include/h2rat/monitor.h include/h2rat/status.h \
          share/h2rat/third_party_weights/get-vgg16-trunk.sh share/h2rat/third_party_weights/README.md \
          share/h2rat/third_party_weights/vgg16-trunk.sha256 share/h2rat/tools/trunk/export_vgg16_onnx.py \

@@ -80,6 +80,14 @@ bool same(const Assessment& a, const Assessment& b) {
          a.attention_layer1 == b.attention_layer1 && a.token_count == b.token_count;
 }
 
+// Sanitizers keep shadow memory and traces that grow with the work done: the bound on RSS growth is looser
+// there, still far below what a queue of the flood's frames would take (3.7 GB).
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+constexpr long kRssGrowthBound = 1l << 30;
+#else
+constexpr long kRssGrowthBound = 64l << 20;
+#endif
+
 // Resident set size of this process, bytes (Linux).
 long resident_bytes() {
   long pages = 0, resident = 0;
@@ -206,7 +214,7 @@ TEST(Monitor, FloodOfFramesAndRemindersFromTwoThreads) {
   EXPECT_EQ(st.failed, 0u);
   EXPECT_EQ(st.encoded + st.dropped, st.pushed) << "each frame is encoded or dropped, none is left queued";
   EXPECT_GT(st.dropped, 0u);
-  EXPECT_LT(rss_after - rss_before, 64l << 20) << "memory grew by " << (rss_after - rss_before) / 1e6 << " MB";
+  EXPECT_LT(rss_after - rss_before, kRssGrowthBound) << "memory grew by " << (rss_after - rss_before) / 1e6 << " MB";
   std::printf("flood: %d answers, %llu frames encoded, %llu dropped, RSS %+0.1f MB\n", answers,
               static_cast<unsigned long long>(st.encoded), static_cast<unsigned long long>(st.dropped),
               (rss_after - rss_before) / 1e6);
