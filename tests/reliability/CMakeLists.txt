@@ -13,3 +13,14 @@ h2rat_add_gtest(NAME reliability_concurrency SOURCES concurrency_test.cpp LABELS
 target_compile_definitions(reliability_concurrency PRIVATE
                            H2RAT_DIGEST_BINARY="$<TARGET_FILE:reliability_digest>")
 add_dependencies(reliability_concurrency reliability_digest)
+
+h2rat_add_gtest(NAME reliability_bad_input SOURCES bad_input_test.cpp LABELS unit
+                LIBS ${_rel_libs} TIMEOUT 120)
+
+# h2rat_infer on bad input (the rows tests/infer does not run), on the built binary; nothing is encoded.
+if(TARGET h2rat_infer)
+  h2rat_add_gtest(NAME reliability_infer_bad_input SOURCES infer_bad_input_test.cpp LABELS unit
+                  LIBS ${_rel_libs} TIMEOUT 120)
+  target_compile_definitions(reliability_infer_bad_input PRIVATE H2RAT_INFER_BINARY="$<TARGET_FILE:h2rat_infer>")
+  add_dependencies(reliability_infer_bad_input h2rat_infer)
+endif()
