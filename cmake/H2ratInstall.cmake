@@ -3,7 +3,8 @@
 #   lib/pkgconfig/h2rat.pc, bin/h2rat_* (the apps install themselves), share/h2rat/models/ (the shipped
 #   model, when models/ has one), share/h2rat/third_party_weights/ (the trunk set-up script, its README and
 #   SHA-256 file; the exporter it runs goes to share/h2rat/tools/trunk/).
-# `cpack -G DEB` (from BUILD) makes a .deb of the same; its dependencies come from dpkg-shlibdeps.
+# `cpack -G DEB` (from BUILD, configured with -DCMAKE_INSTALL_PREFIX=/usr) makes a .deb of the same; its
+# dependencies come from dpkg-shlibdeps.
 # Included from the top-level CMakeLists.txt after every target exists.
 include(CMakePackageConfigHelpers)
 
@@ -70,7 +71,11 @@ set(CPACK_PACKAGE_VENDOR "h2rat")
 set(CPACK_PACKAGE_CONTACT "h2rat maintainers <h2rat@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
-set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+# The library and apps have the install prefix compiled in (they look for the trunk and model under
+# <prefix>/share/h2rat), so the package uses the configured prefix: configure with -DCMAKE_INSTALL_PREFIX=/usr
+# for a Debian package.
+set(CPACK_PACKAGING_INSTALL_PREFIX ${CMAKE_INSTALL_PREFIX})
+set(CPACK_STRIP_FILES ON)  # RelWithDebInfo builds carry ~50 MB of debug info
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 # Runtime libraries (OpenCV, oneDNN, Bullet, urdfdom, assimp, OSMesa...) from the binaries themselves.

@@ -6,7 +6,8 @@
 #
 # Writes into out/ (git-ignored): frame.png (the robot camera's 448x448 frame at the moment a person would
 # speak), truth.json (where the person looks, from the simulator), overlay.png (frame + attention heat map +
-# focus box), answer.txt. Environment: H2RAT_BUILD_DIR (default build/), H2RAT_MODEL (default
+# focus box), answer.txt. Environment: H2RAT_BUILD_DIR (default build/; H2RAT_SIM, H2RAT_INFER name the two
+# binaries directly), H2RAT_MODEL (default
 # models/h2rat-jaco.safetensors), H2RAT_DEMO_CASE (K-P1: the hand comes down rotated, its fingers cannot close
 # round the cup), H2RAT_DEMO_SEED (1), H2RAT_DEMO_REMINDER.
 # Without a trained model it says so, renders the frame and encodes its VGG16 features (out/features.npy),
@@ -20,8 +21,8 @@ model=${H2RAT_MODEL:-$root/models/h2rat-jaco.safetensors}
 case_id=${H2RAT_DEMO_CASE:-K-P1}
 seed=${H2RAT_DEMO_SEED:-1}
 reminder=${H2RAT_DEMO_REMINDER:-"your fingers won't close around that cup"}
-sim=$build/apps/h2rat_sim/h2rat_sim
-infer=$build/apps/h2rat_infer/h2rat_infer
+sim=${H2RAT_SIM:-$build/apps/h2rat_sim/h2rat_sim}
+infer=${H2RAT_INFER:-$build/apps/h2rat_infer/h2rat_infer}
 
 say() { echo "demo: $*"; }
 die() { echo "demo: error: $*" >&2; exit 1; }

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <sys/stat.h>
+#include <unistd.h>
 
 namespace h2rat_infer {
 
@@ -20,6 +21,15 @@ std::vector<std::string> default_model_candidates() {
   c.push_back(std::string("models/") + kDefaultModelName);
   c.push_back(std::string(H2RAT_SOURCE_DIR) + "/models/" + kDefaultModelName);
   c.push_back(std::string(H2RAT_INSTALL_DATADIR) + "/models/" + kDefaultModelName);
+  // An installation moved elsewhere (or installed with --prefix): <dir of this binary>/../share/h2rat/models.
+  char exe[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof(exe) - 1);
+  if (n > 0) {
+    std::string dir(exe, static_cast<std::size_t>(n));
+    dir = dir.substr(0, dir.rfind('/'));
+    const std::string relocated = dir + "/../share/h2rat/models/" + kDefaultModelName;
+    if (relocated != c.back()) c.push_back(relocated);
+  }
   return c;
 }
 

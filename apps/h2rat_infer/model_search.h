@@ -9,8 +9,8 @@ namespace h2rat_infer {
 // The shipped model's file name (tools/train/train.py --out models/h2rat-jaco.safetensors).
 constexpr const char* kDefaultModelName = "h2rat-jaco.safetensors";
 
-// Candidates in order: ./models/, <source tree>/models/, <install prefix>/share/h2rat/models/; only
-// $H2RAT_MODEL when it is set.
+// Candidates in order: ./models/, <source tree>/models/, <install prefix>/share/h2rat/models/,
+// <binary>/../share/h2rat/models/; only $H2RAT_MODEL when it is set.
 std::vector<std::string> default_model_candidates();
 
 // The first existing candidate, or "" (then `searched` lists what was tried, for the error message).

@@ -32,6 +32,19 @@ libdir=$(dirname "$(find "$prefix" -name 'libh2rat.so' | head -1)")
 echo "== installed h2rat_infer runs (finds libh2rat by its RPATH)"
 "$prefix/bin/h2rat_infer" --version
 
+echo "== installed h2rat_infer finds a model installed under <prefix>/share/h2rat/models with no flags"
+mkdir -p "$prefix/share/h2rat/models"
+cp "$model" "$prefix/share/h2rat/models/h2rat-jaco.safetensors"
+set +e
+# A reminder with no words is refused right after the model loads (before the trunk): exit 2 proves it loaded.
+(cd "$tmp" && "$prefix/bin/h2rat_infer" --image "$src/tests/vision/images/cup_on_table.png" --reminder '?!') \
+  2> "$tmp/infer.err"
+rc=$?
+set -e
+if [ $rc != 2 ] || ! grep -q "no words" "$tmp/infer.err"; then
+  echo "installed h2rat_infer did not load its default model (exit $rc):"; cat "$tmp/infer.err"; exit 1
+fi
+
 echo "== CMake consumer: find_package(h2rat CONFIG), h2rat::h2rat"
 generator=()
 command -v ninja > /dev/null && generator=(-G Ninja)
