@@ -22,14 +22,17 @@ cv::Mat to_bgr8(const cv::Mat& frame) {
   return bgr;
 }
 
-// 14x14 attention -> heat map at the frame's size. Scaled by its maximum so a flat map stays dark and a
-// peaked one lights up where it peaks; smooth (cubic) upsampling reads better than 32-pixel blocks.
+// 14x14 attention -> heat map at the frame's size. Measured from the uniform level 1/196: a region at or below
+// it gets no colour, the peak full colour, but only when the map is really peaked (peak >= 5x uniform); a
+// nearly flat map (an unsure model) stays faint instead of painting the whole frame red. Smooth (cubic)
+// upsampling reads better than 32-pixel blocks.
 cv::Mat heat_map(const h2rat::Assessment& a, cv::Size size, cv::Mat& weight) {
   cv::Mat grid(h2rat::kGridSize, h2rat::kGridSize, CV_32F);
   for (int i = 0; i < h2rat::kNumRegions; ++i) grid.at<float>(i / h2rat::kGridSize, i % h2rat::kGridSize) = a.attention[i];
   double max = 0;
   cv::minMaxLoc(grid, nullptr, &max);
-  if (max > 0) grid /= max;
+  const double uniform = 1.0 / h2rat::kNumRegions;
+  grid = (grid - uniform) / std::max(max - uniform, 4 * uniform);
   cv::resize(grid, weight, size, 0, 0, cv::INTER_CUBIC);
   weight = cv::max(cv::min(weight, 1.0), 0.0);
   cv::Mat u8, colour;
