@@ -116,6 +116,24 @@ TEST(Grasp, HoldsAGearLikeDiscWhileTheArmMoves) {
   pick_lift_carry(b, 0.055, -0.4, "disc");
 }
 
+TEST(Grasp, TooHeavyABodyIsTornOutOfTheGrasp) {
+  // 15 kg: its weight (147 N) is more than the assist's 100 N break force, though the fingers close on it.
+  Bench b(0.037, 0.10, 15.0, {0.45, -0.20, kTable});
+  const auto q0 = b.planner->solve(top_down_pose({0.45, -0.20, kTable + 0.25}, 0.3),
+                                   (ArmJoints() << 4.8046852, 2.92482, 1.002, 4.2031852, 1.4458, 1.3233).finished());
+  ASSERT_TRUE(q0.has_value());
+  b.arm->reset_joints(*q0);
+  b.go({top_down_pose({0.45, -0.20, kTable + 0.075}, 0.3)}, 0.4);
+  b.arm->set_fingers(1.35);
+  b.world.step(1.6);
+  ASSERT_TRUE(b.arm->grasp().holding);
+  b.arm->set_grasp_assist(false);  // no second grasp after the break
+  b.go({top_down_pose({0.45, -0.20, kTable + 0.25}, 0.3)}, 0.3);
+  EXPECT_FALSE(b.arm->grasp().holding);
+  EXPECT_STREQ(b.arm->grasp().last_release, "break force exceeded");
+  EXPECT_LT(pose_of(*b.object).translation().z(), kTable + 0.08) << "the heavy body stays on the table";
+}
+
 TEST(Grasp, ClosingOnNothingGraspsNothing) {
   Bench b(0.037, 0.10, 0.25, {0.45, -0.20, kTable});
   b.arm->set_fingers(1.3);

@@ -480,6 +480,7 @@ bool Arm::try_grasp() {
     const Eigen::Isometry3d hand = eig(body_->getLink(hand_mb_link_).m_collider->getWorldTransform());
     const Eigen::Isometry3d object = eig(t.body->getWorldTransform());
     const Eigen::Isometry3d object_in_hand = hand.inverse() * object;
+    grasp_object_in_hand_ = object_in_hand;
     // Pivot at the object's origin: frameInA is the object's orientation in the hand's frame.
     grasp_constraint_ = std::make_unique<btMultiBodyFixedConstraint>(
         body_.get(), hand_mb_link_, t.body, bt(Eigen::Vector3d(object_in_hand.translation())), btVector3(0, 0, 0),
@@ -513,7 +514,13 @@ void Arm::update_grasp(double dt) {
     double impulse = 0;
     for (int r = 0; r < grasp_constraint_->getNumRows(); ++r)
       impulse = std::max(impulse, std::abs(static_cast<double>(grasp_constraint_->getAppliedImpulse(r))));
-    grasp_overload_steps_ = impulse >= 0.98 * options_.grasp_break_force * dt ? grasp_overload_steps_ + 1 : 0;
+    // Saturation alone also happens while the held body still rests on its support (the contact and the
+    // constraint both hard); the grasp breaks only if the body is also being torn out of place in the hand.
+    const Eigen::Isometry3d hand = eig(body_->getLink(hand_mb_link_).m_collider->getWorldTransform());
+    const Eigen::Isometry3d drift = grasp_object_in_hand_.inverse() * (hand.inverse() * eig(grasped_->getWorldTransform()));
+    const bool torn = drift.translation().norm() > 0.005 || Eigen::AngleAxisd(drift.linear()).angle() > 0.08;
+    const bool saturated = impulse >= 0.98 * options_.grasp_break_force * dt;
+    grasp_overload_steps_ = saturated && torn ? grasp_overload_steps_ + 1 : 0;
     if (opening) {
       // Open from where the fingers actually are, not from the (further closed) command.
       finger_setpoint_ = std::min(finger_setpoint_, grasp_finger_angles_.maxCoeff() + kHoldSqueeze);

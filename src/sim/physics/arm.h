@@ -155,6 +155,7 @@ class Arm {
   Eigen::Vector3d grasp_finger_angles_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d grasp_tip_angles_ = Eigen::Vector3d::Zero();
   int grasp_overload_steps_ = 0;
+  Eigen::Isometry3d grasp_object_in_hand_ = Eigen::Isometry3d::Identity();  // hand (COM) frame
   const char* last_release_ = "";
   int releases_ = 0;
   btRigidBody* grasp_candidate_ = nullptr;
