@@ -199,21 +199,29 @@ CaseSetup rotated_hand(const scene::SceneLayout& L, Rng& rng, double object_heig
 CaseSetup k_p1(const scene::SceneLayout& L, const World&, Rng& rng) { return rotated_hand(L, rng, scene::meshes::kCupHeight); }
 CaseSetup f_p1(const scene::SceneLayout& L, const World&, Rng& rng) { return rotated_hand(L, rng, 0.02); }
 
-// A joint configuration near `q` that drops one chain link (the elbow, the wrist) below `below_z` while the
-// hand stays above `hand_min_z`: the posture that hits the table / the conveyor rail.
+// A joint configuration near `q` that drops one chain link (the forearm's end, the wrist) below `below_z`
+// while the hand stays above `hand_min_z`: the posture that hits the table / the conveyor rail. A grid over
+// two joints finds the nearest such posture; among equally near ones the seed picks.
 std::optional<ArmJoints> dropped_posture(const World& w, const ArmJoints& q, const std::string& link, double below_z,
                                          double hand_min_z, const std::vector<int>& joints, Rng& rng) {
   const PostureProbe probe{w, scene::SceneLayout{}};
   std::optional<ArmJoints> best;
   double best_cost = 1e9;
-  for (int k = 0; k < 800; ++k) {
-    ArmJoints c = q;
-    for (int j : joints) c[j] += rng.uniform(-1.4, 1.4);
-    c = w.arm()->kinematics().clamp(c);
-    const double lz = probe.z_of(c, link), hz = probe.z_of(c, "end_effector");
-    if (lz > below_z || hz < hand_min_z) continue;
-    const double cost = (c - q).norm();
-    if (cost < best_cost) best_cost = cost, best = c;
+  const double jitter = rng.uniform(0.0, 0.04);
+  for (double a = -1.6; a <= 1.6; a += 0.05) {
+    for (double b = -2.4; b <= 2.4; b += 0.05) {
+      for (double c : {0.0, -0.8, 0.8}) {
+        ArmJoints x = q;
+        x[joints[0]] += a + jitter;
+        x[joints[1]] += b;
+        if (joints.size() > 2) x[joints[2]] += c;
+        x = w.arm()->kinematics().clamp(x);
+        const double lz = probe.z_of(x, link), hz = probe.z_of(x, "end_effector");
+        if (lz > below_z || hz < hand_min_z) continue;
+        const double cost = (x - q).norm() + rng.uniform(0.0, 0.05);
+        if (cost < best_cost) best_cost = cost, best = x;
+      }
+    }
   }
   return best;
 }
@@ -227,7 +235,7 @@ CaseSetup k_p2(const scene::SceneLayout& L, const World& w, Rng& rng) {
   // The posture at the end of the lift (IK), then an elbow drop from there.
   const Isometry3d lifted = plan[3].poses.back();
   const auto q_lift = planner.solve(lifted, w.arm()->q());
-  const auto dropped = q_lift ? dropped_posture(w, *q_lift, "link_4", top + 0.04, top + 0.11, {1, 2, 3}, rng)
+  const auto dropped = q_lift ? dropped_posture(w, *q_lift, "link_4", top + 0.04, top + 0.10, {1, 2, 3}, rng)
                               : std::nullopt;
   Plan out(plan.begin(), plan.begin() + 4);
   if (dropped) {
@@ -344,7 +352,7 @@ CaseSetup f_a1(const scene::SceneLayout& L, const World& w, Rng& rng) {
   const Vector3d g = p.pick;
   const double r = L.place("defective_gear_start").radius;
   const double side = rng.coin() ? 1 : -1;  // along the belt (y): no rail in the way
-  const double z = g.z() + p.grasp_height + rng.uniform(-0.01, 0.005);
+  const double z = g.z() + 0.035 + rng.uniform(-0.004, 0.004);  // fingertips below the gear's top face
   const Vector3d from = g - side * Vector3d(0, r + rng.uniform(0.05, 0.07), 0);
   const Vector3d to = g + side * Vector3d(0, rng.uniform(0.10, 0.14), 0);
   Plan plan;
@@ -417,7 +425,7 @@ CaseSetup f_p2(const scene::SceneLayout& L, const World& w, Rng& rng) {
   const MotionPlanner planner = make_planner(w, L);
   const double rail_top = L.place("conveyor").position.z() + 0.03;
   const auto q_above = planner.solve(plan[0].poses.back(), w.arm()->q());
-  const auto twisted = q_above ? dropped_posture(w, *q_above, "link_5", rail_top + 0.01, rail_top + 0.02, {1, 2, 3, 4}, rng)
+  const auto twisted = q_above ? dropped_posture(w, *q_above, "link_5", rail_top + 0.015, rail_top + 0.03, {1, 2, 3}, rng)
                                : std::nullopt;
   Plan out(plan.begin(), plan.begin() + 1);
   if (twisted) {
@@ -430,12 +438,21 @@ CaseSetup f_p2(const scene::SceneLayout& L, const World& w, Rng& rng) {
   } else {
     out.push_back(Action{Action::Kind::move, "unreachable", {}, false, true, ArmJoints::Zero(), 0.5, 0, 0});
   }
-  out.insert(out.end(), plan.begin() + 1, plan.end());
-  const double threshold = rail_top + rng.uniform(0.05, 0.08);
+  // The robot takes the twisted posture for its grasp posture: it closes there and goes on (no descend).
+  out.insert(out.end(), plan.begin() + 2, plan.end());
+  const double threshold = rail_top + rng.uniform(0.06, 0.09);
+  const double fraction = rng.uniform(0.45, 0.65);
+  const ArmJoints from = q_above ? *q_above : ArmJoints::Zero();
+  const ArmJoints to = twisted ? *twisted : from;
   return {out,
           [=](const World& w) -> std::optional<std::string> {
             const double z = std::min(w.arm()->link_pose("link_4").translation().z(), w.arm()->link_pose("link_5").translation().z());
             if (z < threshold) return fmt("wrist above the rail by", (z - rail_top) * 100, " cm");
+            // The twist measured in the joints (the wrist may be stopped by the belt or a gear on its way down).
+            const ArmJoints span = to - from;
+            if (span.squaredNorm() < 1e-6) return std::nullopt;
+            const double done = (w.arm()->q() - from).dot(span) / span.squaredNorm();
+            if (done > fraction) return fmt("wrist twisted", done * span.norm() * 180 / kPi, " deg of joint motion") + fmt(", wrist above the rail by", (z - rail_top) * 100, " cm");
             return std::nullopt;
           },
           [](const World& w) { return AttentionTargets{links_target(w, "wrist and forearm", {"link_3", "link_4", "link_5"})}; }};

@@ -43,7 +43,7 @@ struct PickPlace {
   double release_height = 0.08;                     // end_effector above `place` when opening
   double approach_height = 0.14;                    // above the grasp point before descending
   double carry_z = 0.0;                             // world z of the hand while carrying
-  double speed = 0.5;
+  double speed = 0.7;  // fraction of the joint velocity limits (descend and lift at 0.6 of it)
   double close_angle = 1.35;
 };
 
