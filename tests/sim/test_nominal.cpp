@@ -47,11 +47,8 @@ TEST(Nominal, CupPutOnThePlateFails) {
 TEST(Nominal, GearDroppedBesideTheBinFails) {
   SceneWorld s = make_scene_world(Scenario::factory, 5);
   s.world->step(0.5);
-  Script script = moved_release(factory_nominal_script(s.layout, *s.world), Eigen::Vector3d(0.0, 0.0, 0.0));
-  // Beside the bin, towards the arm's base: the gear lands on the bench.
-  for (Phase& p : script.phases)
-    if (p.name == "lower" || p.name == "retreat" || p.name == "carry")
-      for (Eigen::Isometry3d& pose : p.poses) pose.translation().x() += 0.16;
+  // Released 16 cm beyond the bin, towards the conveyor: the gear lands on the bench, not in the bin.
+  const Script script = moved_release(factory_nominal_script(s.layout, *s.world), Eigen::Vector3d(0.16, 0.0, 0.0));
   const Judgement j = run_script(s.layout, *s.world, script);
   EXPECT_FALSE(j.success) << j.state.dump();
   EXPECT_GT(j.state["distance_to_red_bin_centre_m"].get<double>(), 0.067);
