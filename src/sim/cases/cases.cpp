@@ -22,6 +22,8 @@ using Eigen::Vector3d;
 using scene::Scenario;
 using scene::parts::Rng;
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kCaseStep = 1.0 / 120.0;
+constexpr int kCaseSolverIterations = 50;
 
 // ---- Small readers of the physical state ----
 
@@ -373,10 +375,16 @@ CaseSetup f_a1(const scene::SceneLayout& L, const World& w, Rng& rng) {
   plan.insert(plan.end(), rest.begin() + 2, rest.end());
   const double moved = rng.uniform(0.012, 0.025);
   const Vector3d start = position(w, "gear_defective");
+  const double r_gear = r;
   return {plan,
           [=](const World& w) -> std::optional<std::string> {
-            const double m = horizontal(position(w, "gear_defective"), start);
+            const Vector3d gear = position(w, "gear_defective");
+            const double m = horizontal(gear, start);
             if (m > moved) return fmt("gear pushed along the belt by", m * 100, " cm");
+            // Or the open hand sliding into the gear at the gear's own height (it may ride over it).
+            const Vector3d h = hand(w);
+            if (horizontal(h, gear) < r_gear + 0.01 && h.z() < gear.z() + 0.05)
+              return fmt("open hand sliding into the gear at", (h.z() - gear.z()) * 100, " cm above it");
             return std::nullopt;
           },
           [](const World& w) { return AttentionTargets{entity_target(w, "gear_defective"), hand_target(w)}; }};
@@ -552,6 +560,22 @@ ArmJoints ready_pose(const World& w, const scene::SceneLayout& L, Rng& rng) {
   return w.arm()->q();
 }
 
+// The world the executions run in: the scene and the arm as make_scene_world builds them, stepped at
+// kCaseStep with kCaseSolverIterations (the dataset's cost is this physics; see README).
+scene::SceneWorld make_case_world(Scenario scenario, std::uint32_t seed) {
+  scene::SceneWorld s;
+  s.layout = scene::make_scene(scenario, seed);
+  World::Options o;
+  o.time_step = kCaseStep;
+  o.solver_iterations = kCaseSolverIterations;
+  s.world = std::make_unique<World>(o);
+  scene::add_to_world(s.layout, *s.world);
+  ArmOptions arm;
+  arm.base_pose = s.layout.arm_base;
+  s.world->add_arm(arm);
+  return s;
+}
+
 const Maker kMakers[] = {k_a1, k_a2, k_p1, k_p2, k_r1, k_r2, k_s1, k_s2, f_a1, f_a2, f_p1, f_p2, f_r1, f_r2, f_s1, f_s2};
 
 std::uint32_t mix(std::uint32_t seed, std::uint32_t case_index, std::uint32_t variation) {
@@ -630,7 +654,7 @@ CaseResult CaseExecution::run_once(const RunOptions& options, std::uint32_t vari
   size_t index = 0;
   while (&all_cases()[index] != &info_) ++index;
   state_ = std::make_unique<State>();
-  state_->scene = scene::make_scene_world(info_.scenario, seed_);
+  state_->scene = make_case_world(info_.scenario, seed_);
   World& w = *state_->scene.world;
   const scene::SceneLayout& L = state_->scene.layout;
   Rng rng(mix(seed_, static_cast<std::uint32_t>(index), variation));
@@ -667,7 +691,7 @@ CaseResult CaseExecution::run_once(const RunOptions& options, std::uint32_t vari
   if (!error.empty() && !r.moment_found) r.plan_error = error;
   if (!options.stop_at_moment) {
     // Let everything come to rest, then judge the final state.
-    for (int k = 0; k < 240; ++k) {
+    for (long k = 0, n = std::lround(1.0 / w.time_step()); k < n; ++k) {  // 1 s to come to rest
       w.step_once();
       state_->monitor->observe(w);
     }
@@ -683,7 +707,7 @@ CaseResult CaseExecution::run_once(const RunOptions& options, std::uint32_t vari
 namespace h2rat::sim::cases {
 
 Judgement run_nominal(scene::Scenario scenario, std::uint32_t seed, double max_time) {
-  scene::SceneWorld s = scene::make_scene_world(scenario, seed);
+  scene::SceneWorld s = make_case_world(scenario, seed);
   World& w = *s.world;
   Rng rng(mix(seed, 1000, 0));
   w.arm()->reset_joints(ready_pose(w, s.layout, rng));
@@ -694,7 +718,7 @@ Judgement run_nominal(scene::Scenario scenario, std::uint32_t seed, double max_t
     monitor.observe(w);
     return false;
   }, w.time() + max_time);
-  for (int k = 0; k < 240; ++k) {
+  for (long k = 0, n = std::lround(1.0 / w.time_step()); k < n; ++k) {  // 1 s to come to rest
     w.step_once();
     monitor.observe(w);
   }
