@@ -325,11 +325,12 @@ CaseSetup k_r2(const scene::SceneLayout& L, const World&, Rng& rng) {
 }
 
 CaseSetup k_s1(const scene::SceneLayout& L, const World&, Rng& rng) {
-  // Put down on the robot's own side of the table, beyond the person's reach.
+  // Put down on the robot's own side of the table, beyond the person's reach (on the camera's side of the
+  // arm's base column, so the spot stays in view).
   const scene::Place& reach = L.place("person_reach");
   Vector3d spot;
   for (int k = 0; k < 50; ++k) {
-    spot = Vector3d(rng.uniform(0.24, 0.32), rng.uniform(-0.14, 0.12), L.work_surface_z);
+    spot = Vector3d(rng.uniform(0.21, 0.27), rng.uniform(0.04, 0.10), L.work_surface_z);
     if (horizontal(spot, reach.position) > reach.radius + 0.05) break;
   }
   return misplaced_cup(L, spot, 0.06, false, rng, "placement spot");
