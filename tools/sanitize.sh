@@ -26,6 +26,9 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DH2RAT_SANITI
 cmake --build "$build" -j "$jobs"
 built=$(date +%s)
 export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
+# Projects that tests configure themselves (tests/install's consumer of the installed package, label slow) link
+# the sanitized libh2rat, so they need the sanitizer runtimes too; CMake reads these on their first configure.
+export CXXFLAGS="${CXXFLAGS:-} -fsanitize=address,undefined" LDFLAGS="${LDFLAGS:-} -fsanitize=address,undefined"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
 set +e
 ctest --test-dir "$build" --output-on-failure -j "$jobs" ${skip:+-LE "$skip"} "$@"

@@ -3,7 +3,7 @@
 #
 #   tools/tsan.sh [BUILD_DIR]      default build-tsan
 #
-# Runs: tests/reliability (8 threads on one Model, the cross-process digest), core_network's threaded test,
+# Runs: tests/reliability's Concurrency.* (8 threads on one Model), core_network's threaded test,
 # and every tests/monitor executable (the Monitor's frame and reminder threads), whichever exist in the tree.
 # Only these targets are built: the rest of the suite is single-threaded and is covered by tools/sanitize.sh.
 # TSAN_OPTIONS: halt_on_error=1 makes the first race fail the test; second_deadlock_stack=1 gives both stacks of
@@ -27,7 +27,8 @@ run() {
   echo "== $*"
   if ! "$@"; then status=1; echo "tsan.sh: FAILED: $*" >&2; fi
 }
-run "$build/tests/reliability/reliability_concurrency"
+# Determinism.* (the digest in separate processes) is not about threads and takes minutes under TSan: skipped.
+run "$build/tests/reliability/reliability_concurrency" --gtest_filter='Concurrency.*'
 run "$build/tests/core/core_network" --gtest_filter='*Thread*'
 for t in $monitor_targets; do
   exe=$(find "$build/tests/monitor" -maxdepth 1 -type f -name "$t" -perm -u+x | head -1)
