@@ -283,7 +283,7 @@ void assemble(const io::TensorFile& file, nn::Weights& w) {
   nn::build_input_table(file.find("embedding.weight")->values.data(),
                         file.find("lstm.weight_ih_l0")->values.data(), file.find("lstm.bias_ih_l0")->values.data(),
                         file.find("lstm.bias_hh_l0")->values.data(), w);
-  w.recurrent = matrix(file, "lstm.weight_hh_l0").cast<double>();
+  nn::pack_recurrent(file.find("lstm.weight_hh_l0")->values.data(), w);
   w.image_proj = matrix(file, "image_proj.weight");
   w.image_bias = vector(file, "image_proj.bias");
   for (int l = 0; l < nn::kAttentionLayers; ++l) {

@@ -3,6 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+
+#include "nn/kernels.h"
 
 namespace h2rat::nn {
 namespace {
@@ -35,7 +40,54 @@ void tiled_product(const Lhs& lhs, const Rhs& rhs, Matrix& out) {
   }
 }
 
+constexpr std::align_val_t kCacheLine{64};
+
 }  // namespace
+
+Kernel cpu_kernel() noexcept {
+  // Decided once per process: the environment and the CPU do not change while it runs.
+  static const Kernel kernel = [] {
+    const char* forced = std::getenv("H2RAT_NN_KERNEL");
+    if (forced && std::strcmp(forced, "generic") == 0) return Kernel::generic;
+    return avx2::cpu_has_avx2_fma() ? Kernel::avx2 : Kernel::generic;
+  }();
+  return kernel;
+}
+
+const char* kernel_name(Kernel kernel) noexcept { return kernel == Kernel::avx2 ? "avx2" : "generic"; }
+
+AlignedFloats::AlignedFloats(std::size_t n)
+    : data_(n ? new (kCacheLine) float[n]() : nullptr), size_(n) {}
+AlignedFloats::AlignedFloats(const AlignedFloats& other) : AlignedFloats(other.size_) {
+  if (size_) std::memcpy(data_, other.data_, size_ * sizeof(float));
+}
+AlignedFloats& AlignedFloats::operator=(const AlignedFloats& other) {
+  if (this != &other) *this = AlignedFloats(other);
+  return *this;
+}
+AlignedFloats::AlignedFloats(AlignedFloats&& other) noexcept : data_(other.data_), size_(other.size_) {
+  other.data_ = nullptr;
+  other.size_ = 0;
+}
+AlignedFloats& AlignedFloats::operator=(AlignedFloats&& other) noexcept {
+  std::swap(data_, other.data_);
+  std::swap(size_, other.size_);
+  return *this;
+}
+AlignedFloats::~AlignedFloats() { ::operator delete[](data_, kCacheLine); }
+
+void pack_recurrent(const float* weight_hh, Weights& w) {
+  const int d = w.dims.hidden_dim, G = 4 * d;
+  w.gate_rows = (G + kPanelRows - 1) / kPanelRows * kPanelRows;
+  w.recurrent = AlignedFloats(static_cast<std::size_t>(w.gate_rows) * d);  // padding rows stay 0
+  float* out = w.recurrent.data();
+  for (int row = 0; row < G; ++row) {
+    const int panel = row / kPanelRows, within = row % kPanelRows;
+    for (int col = 0; col < d; ++col)
+      out[(static_cast<std::size_t>(panel) * d + col) * kPanelRows + within] =
+          weight_hh[static_cast<std::size_t>(row) * d + col];
+  }
+}
 
 void build_input_table(const float* embedding, const float* weight_ih, const float* bias_ih,
                        const float* bias_hh, Weights& w) {
@@ -56,8 +108,11 @@ void FrameFeatures::resize(const ModelDims& dims) {
 
 void Scratch::resize(const ModelDims& dims) {
   const int d = dims.hidden_dim, k = dims.attention_dim;
-  gates.setZero(4 * d);
+  const int gate_rows = (4 * d + kPanelRows - 1) / kPanelRows * kPanelRows;
+  gates.setZero(gate_rows);
   gate.setZero(d);
+  recurrent.setZero(gate_rows);
+  h_float.setZero(d);
   h.setZero(d);
   c.setZero(d);
   u.setZero(d);
@@ -75,14 +130,25 @@ void encode_frame(const Weights& w, const float* features, FrameFeatures& out) n
   for (int l = 0; l < kAttentionLayers; ++l) tiled_product(w.attention[l].image, out.V, out.projected[l]);
 }
 
-void run_lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) noexcept {
+namespace {
+
+void lstm_generic(const Weights& w, const std::int32_t* ids, int count, Scratch& s) {
   const Eigen::Index d = w.dims.hidden_dim;
+  const int panels = w.gate_rows / kPanelRows;
+  using PanelMap = Eigen::Map<const Eigen::Matrix<float, kPanelRows, Eigen::Dynamic>, Eigen::Aligned64>;
   s.h.setZero();
   s.c.setZero();
   for (int t = 0; t < count; ++t) {
-    // z = P[:, id] + W_hh h (h = 0 before the first token).
-    s.gates = w.input_table.col(ids[t]);
-    if (t > 0) s.gates.noalias() += w.recurrent * s.h;
+    // z = P[:, id] + W_hh h (h = 0 before the first token); the product in float (see Weights).
+    s.gates.head(4 * d) = w.input_table.col(ids[t]);
+    if (t > 0) {
+      s.h_float = s.h.cast<float>();
+      for (int p = 0; p < panels; ++p) {
+        const PanelMap panel(w.recurrent.data() + static_cast<std::ptrdiff_t>(p) * kPanelRows * d, kPanelRows, d);
+        s.recurrent.segment<kPanelRows>(p * kPanelRows).noalias() = panel * s.h_float;
+      }
+      s.gates.head(4 * d) += s.recurrent.head(4 * d).cast<double>();
+    }
     // PyTorch gate order: input, forget, cell (g), output. sigmoid(x) = 1 / (1 + e^-x) and
     // tanh(x) = 2 sigmoid(2x) - 1 use Eigen's vectorised double exp (its tanh is scalar for double).
     auto z = [&](int block) { return s.gates.segment(block * d, d).array(); };
@@ -94,23 +160,45 @@ void run_lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) 
   s.u = s.h.cast<float>();
 }
 
+}  // namespace
+
+void run_lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) noexcept {
+  if (w.kernel == Kernel::avx2)
+    avx2::lstm(w, ids, count, s);
+  else
+    lstm_generic(w, ids, count, s);
+}
+
 void attend(const Weights& w, const FrameFeatures& frame, int layer, int border, float* attention,
             Scratch& s) noexcept {
   const AttentionWeights& a = w.attention[layer];
-  s.q.noalias() = a.reminder * s.u;
-  s.q += a.reminder_bias;
-  // score_j = W_P tanh(W_I V_j + q) + b_P: the frame half W_I V was computed by encode_frame, the reminder
-  // half q is one GEMV. Column by column, so Eigen vectorises the tanh (through a colwise-broadcast
-  // expression it falls back to one scalar call per element, 2/3 of assess's time) and fuses it into the dot.
   const Matrix& projected = frame.projected[layer];
-  for (Eigen::Index j = 0; j < kNumRegions; ++j)
-    s.scores[j] = a.score.dot((projected.col(j) + s.q).array().tanh().matrix()) + a.score_bias;
+  const int d = w.dims.hidden_dim, k = w.dims.attention_dim;
+  // score_j = W_P tanh(W_I V_j + q) + b_P with q = W_Q u + b_Q: the frame half W_I V was computed by
+  // encode_frame, the reminder half q is one GEMV.
+  if (w.kernel == Kernel::avx2) {
+    s.q = a.reminder_bias;
+    avx2::gemv(a.reminder.data(), k, d, k, s.u.data(), s.q.data(), true);
+    avx2::attention_scores(projected.data(), k, s.q.data(), a.score.data(), a.score_bias, s.scores.data());
+  } else {
+    s.q.noalias() = a.reminder * s.u;
+    s.q += a.reminder_bias;
+    // Column by column, so Eigen vectorises the tanh (through a colwise-broadcast expression it falls back
+    // to one scalar call per element) and fuses it into the dot.
+    for (Eigen::Index j = 0; j < kNumRegions; ++j)
+      s.scores[j] = a.score.dot((projected.col(j) + s.q).array().tanh().matrix()) + a.score_bias;
+  }
   Eigen::Map<Vector> p(attention, kNumRegions);
   p = s.scores;
   softmax(attention, kNumRegions);
   border_filter(attention, border);
-  s.v.noalias() = frame.V * p;
-  s.u += s.v;
+  // u_next = V p + u.
+  if (w.kernel == Kernel::avx2) {
+    avx2::gemv(frame.V.data(), d, kNumRegions, d, attention, s.u.data(), true);
+  } else {
+    s.v.noalias() = frame.V * p;
+    s.u += s.v;
+  }
 }
 
 void answer(const Weights& w, Scratch& s, float* probabilities) noexcept {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 #include <Eigen/Core>
@@ -30,25 +31,69 @@ struct AttentionWeights {
   float score_bias = 0;   // b_P; a constant shift of every region's score, kept for exact parity
 };
 
+// Which implementation of the reminder path runs: chosen once per process from the CPU (cpu_kernel()), stored in
+// the Weights, and tested with a plain branch per reminder (no virtual call, no function pointer per token).
+enum class Kernel : std::uint8_t {
+  generic,  // portable C++/Eigen (SSE2 on x86-64): any CPU
+  avx2,     // AVX2 + FMA intrinsics (kernels_avx2.cpp), compiled for that ISA whatever the build flags
+};
+// avx2 when the CPU has AVX2 and FMA, else generic. H2RAT_NN_KERNEL=generic in the environment forces the
+// portable path (to compare the two, or to rule the SIMD kernels out when chasing a bug).
+Kernel cpu_kernel() noexcept;
+const char* kernel_name(Kernel kernel) noexcept;
+
+// A float array on 64-byte (cache-line) boundaries, copyable, for weights the SIMD kernels stream.
+class AlignedFloats {
+ public:
+  AlignedFloats() = default;
+  explicit AlignedFloats(std::size_t n);
+  AlignedFloats(const AlignedFloats& other);
+  AlignedFloats& operator=(const AlignedFloats& other);
+  AlignedFloats(AlignedFloats&& other) noexcept;
+  AlignedFloats& operator=(AlignedFloats&& other) noexcept;
+  ~AlignedFloats();
+  float* data() noexcept { return data_; }
+  const float* data() const noexcept { return data_; }
+  std::size_t size() const noexcept { return size_; }
+
+ private:
+  float* data_ = nullptr;
+  std::size_t size_ = 0;
+};
+
+// W_hh is stored in panels of kPanelRows gate rows: panel p holds rows [p R, p R + R) as d consecutive
+// columns of R floats, so one panel's product with h is a stream of contiguous loads into R / 8 AVX
+// accumulators. The 4d gate rows are padded with zero rows to a multiple of R.
+constexpr int kPanelRows = 64;
+
 struct Weights {
   ModelDims dims;
-  // P = W_ih E^T + b_ih + b_hh, [4d, V]. The LSTM input is always an embedding row, so its input projection
-  // (a 4d x E GEMV per token, or one 4d x E x T GEMM per reminder) is a column lookup in this table made at
-  // load time; a step then costs only W_hh h. Memory: 32 d V bytes (120 KiB for d = 64, V = 60).
+  Kernel kernel = cpu_kernel();
+  // P = W_ih E^T + b_ih + b_hh, [4d, V], double. The LSTM input is always an embedding row, so its input
+  // projection (a 4d x E GEMV per token, or one 4d x E x T GEMM per reminder) is a column lookup in this
+  // table made at load time; a step then costs only W_hh h. Memory: 32 d V bytes (8 MiB for d = 256,
+  // V = 1000); a reminder reads only its own T columns.
   //
-  // The recurrence runs in double: R's small components (|R_j| ~ 1e-3) come out of up to 32 steps of
-  // cancelling sums, where float32 loses about 3e-8 absolute, i.e. 3e-5 relative (PyTorch's own float32
-  // LSTM does the same), more than the 1e-5 the parity tests ask. In double R is float-exact. (Keeping W_hh
-  // in float and widening it column by column inside the product measured 1.8x slower than Eigen's double
-  // GEMV, even at d = 512 where the double matrix no longer fits the L2 cache.)
+  // Precision (measured against the float64 reference, tests/core parity, tolerance 1e-5 per component of
+  // R, whose smallest components are ~6e-4): W_hh h runs in float32 (the weights are float32 in the file,
+  // h is rounded to float for the product, float accumulation) - it is 98 % of the reminder path's FLOPs
+  // and reads 4 d^2 weights per word, so its precision sets the speed. Everything else of the recurrence
+  // runs in double: z = P[:, id] + W_hh h, the gates, c and h. Float32 there is what breaks parity: with z
+  // and the gates in float too the worst error is 2.1e-5 (P rounded to float alone gives 5.4e-6); with
+  // only the product in float it is 2e-6. The element-wise part is O(d) per word against the product's
+  // O(d^2), so double costs little.
   MatrixD input_table;
-  MatrixD recurrent;      // W_hh [4d, d], gate blocks i, f, g, o (PyTorch order)
+  AlignedFloats recurrent;  // W_hh [4d, d] in panels (see kPanelRows); gate blocks i, f, g, o (PyTorch)
+  int gate_rows = 0;        // 4d padded to a multiple of kPanelRows
   Matrix image_proj;      // W_i [d, 512]
   Vector image_bias;      // b_i [d]
   std::array<AttentionWeights, kAttentionLayers> attention;
   Matrix answer;          // W_u [4, d]
   Vector answer_bias;     // b_u [4]
 };
+
+// Packs the row-major PyTorch W_hh [4d, d] into w.recurrent's panels (w.dims must be set).
+void pack_recurrent(const float* weight_hh, Weights& w);
 
 // Builds the input table from the row-major PyTorch tensors embedding [V, E], W_ih [4d, E], b_ih, b_hh [4d].
 // Accumulates in double so the table is the correctly rounded value of each column.
@@ -64,8 +109,10 @@ struct FrameFeatures {
 
 // Per-workspace buffers for one reminder.
 struct Scratch {
-  VectorD gates, h, c;    // LSTM: [4d], [d], [d]; R = h after the last token
+  VectorD gates, h, c;    // LSTM: z [4d padded to Weights::gate_rows], h, c [d]; R = h after the last token
   VectorD gate;           // [d], one activated gate at a time
+  Vector recurrent;       // W_hh h in float, [gate_rows]
+  Vector h_float;         // h rounded to float, the product's input [d]
   Vector u, q, v;         // attention query [d], W_Q u + b_Q [k], attended image vector [d]
   Vector scores;          // [196]
   Vector logits;          // [4]

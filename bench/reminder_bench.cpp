@@ -1,0 +1,309 @@
+// reminder_bench: the reminder path (tokenize -> LSTM -> two attention layers -> answer, on a frame already
+// encoded) in microseconds, with what it costs in FLOPs and bytes and how close it runs to the machine's
+// streaming bandwidth for a buffer the size of the recurrent weights. Google Benchmark; each benchmark also
+// times every call on its own and reports the median and p90 in microseconds (counters median_us, p90_us),
+// because the targets are medians and a shared machine's preemptions inflate means.
+//
+//   build-perf/bench/reminder_bench --model M.safetensors [--features F.f32] [--reminder "..."] [--json]
+//                                   [any --benchmark_* flag]
+//
+// --features: kFeatureCount float32 values (region-major pool5, as h2rat_infer --dump-features writes them
+// or bench/reminder_peers.py writes them for both engines); default: seeded random ReLU features.
+// Benchmarks:
+//   Assess            Workspace::assess, the public path, with the kernel this CPU gets (kernel in context)
+//   Lstm/<kernel>     nn::run_lstm on the reminder's ids, avx2 and generic
+//   Attention/<kernel> both attention layers and the answer softmax
+//   Encode            Workspace::encode (the frame half: V and W_I V; per frame, not per reminder)
+//   StreamRead/<KiB>  reading a buffer of W_hh's size (and of everything the reminder path reads) with AVX2
+//                     loads, repeatedly: the bandwidth the LSTM's weight traffic is compared with
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "api/model_impl.h"
+#include "h2rat/h2rat.h"
+#include "nn/network.h"
+#include "trunk_bench_support.h"
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Setup {
+  std::shared_ptr<const h2rat::Model> model;
+  std::unique_ptr<h2rat::Workspace> workspace;
+  std::unique_ptr<h2rat::EncodedFrame> frame;
+  std::vector<float> features;
+  std::string reminder;
+  std::vector<std::int32_t> ids;
+};
+Setup g;
+
+// Per-call latencies, preallocated so timing allocates nothing inside the loop.
+class Latencies {
+ public:
+  Latencies() { samples_.reserve(1 << 20); }
+  void add(Clock::duration d) {
+    if (samples_.size() < samples_.capacity()) samples_.push_back(std::chrono::duration<double, std::micro>(d).count());
+  }
+  void report(benchmark::State& state) {
+    if (samples_.empty()) return;
+    std::sort(samples_.begin(), samples_.end());
+    auto q = [&](double p) { return samples_[static_cast<std::size_t>(p * static_cast<double>(samples_.size() - 1))]; };
+    state.counters["median_us"] = q(0.5);
+    state.counters["p10_us"] = q(0.1);
+    state.counters["p90_us"] = q(0.9);
+  }
+
+ private:
+  std::vector<double> samples_;
+};
+
+// ---- cost model of one reminder ----------------------------------------------------------------------------
+struct Cost {
+  double flops = 0;          // multiply-adds count 2; exp/tanh/sigmoid not counted (see transcendentals)
+  double transcendentals = 0;
+  double weight_bytes = 0;   // weights read per reminder (W_hh once per word after the first)
+  double frame_bytes = 0;    // the encoded frame read per reminder (V and both W_I V)
+  double recurrent_bytes = 0;  // the W_hh part of weight_bytes
+};
+
+Cost reminder_cost(const h2rat::ModelDims& m, int tokens) {
+  const double d = m.hidden_dim, k = m.attention_dim, T = tokens, R = h2rat::kNumRegions;
+  Cost c;
+  c.flops += (T - 1) * 2 * 4 * d * d + T * 4 * d * 4;   // W_hh h per word after the first, gates and c, h
+  c.transcendentals += T * 5 * d;                       // 3 sigmoids, 2 tanh per unit and word
+  for (int l = 0; l < 2; ++l) {
+    c.flops += 2 * k * d + R * k * 3 + 2 * R * d + 4 * R;  // W_Q u, tanh + dot per region, V p, softmax
+    c.transcendentals += R * k + R;
+  }
+  c.flops += 2 * 4 * d;
+  c.recurrent_bytes = (T - 1) * 4 * d * d * 4;
+  c.weight_bytes = c.recurrent_bytes + T * 4 * d * 8 /* P columns, double */ + 2 * (k * d + 2 * k) * 4 + 4 * d * 4;
+  c.frame_bytes = (d * R + 2 * k * R) * 4;
+  return c;
+}
+
+void add_cost_counters(benchmark::State& state, const Cost& c, double seconds_per_call) {
+  state.counters["flops"] = c.flops;
+  state.counters["weight_bytes"] = c.weight_bytes;
+  state.counters["frame_bytes"] = c.frame_bytes;
+  if (seconds_per_call > 0) {
+    state.counters["GFLOP_per_s"] = c.flops / seconds_per_call * 1e-9;
+    state.counters["weight_GB_per_s"] = c.weight_bytes / seconds_per_call * 1e-9;
+  }
+}
+
+// ---- benchmarks --------------------------------------------------------------------------------------------
+
+void Assess(benchmark::State& state) {
+  h2rat::Assessment a;
+  Latencies lat;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    const h2rat::Status s = g.workspace->assess(*g.frame, g.reminder, a);
+    lat.add(Clock::now() - t0);
+    if (!s) state.SkipWithError(s.message());
+    benchmark::DoNotOptimize(a.probabilities.data());
+  }
+  lat.report(state);
+  add_cost_counters(state, reminder_cost(g.model->dims(), a.token_count),
+                    state.counters["median_us"] * 1e-6);
+  state.counters["tokens"] = a.token_count;
+}
+
+h2rat::nn::Weights weights_with(h2rat::nn::Kernel kernel) {
+  h2rat::nn::Weights w = g.model->impl().weights;
+  w.kernel = kernel;
+  return w;
+}
+
+void Lstm(benchmark::State& state, h2rat::nn::Kernel kernel) {
+  const h2rat::nn::Weights w = weights_with(kernel);
+  h2rat::nn::Scratch s;
+  s.resize(w.dims);
+  Latencies lat;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    h2rat::nn::run_lstm(w, g.ids.data(), static_cast<int>(g.ids.size()), s);
+    lat.add(Clock::now() - t0);
+    benchmark::DoNotOptimize(s.u.data());
+  }
+  lat.report(state);
+  const Cost c = reminder_cost(w.dims, static_cast<int>(g.ids.size()));
+  const double seconds = state.counters["median_us"] * 1e-6;
+  state.counters["recurrent_bytes"] = c.recurrent_bytes;
+  if (seconds > 0) state.counters["recurrent_GB_per_s"] = c.recurrent_bytes / seconds * 1e-9;
+}
+
+void Attention(benchmark::State& state, h2rat::nn::Kernel kernel) {
+  const h2rat::nn::Weights w = weights_with(kernel);
+  h2rat::nn::Scratch s;
+  s.resize(w.dims);
+  h2rat::nn::run_lstm(w, g.ids.data(), static_cast<int>(g.ids.size()), s);
+  const h2rat::nn::Vector R = s.u;
+  std::array<float, h2rat::kNumRegions> p1{}, p2{};
+  std::array<float, h2rat::kNumTypes> probabilities{};
+  const h2rat::nn::FrameFeatures& f = g.frame->data().features;
+  Latencies lat;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    s.u = R;
+    h2rat::nn::attend(w, f, 0, 0, p1.data(), s);
+    h2rat::nn::attend(w, f, 1, 0, p2.data(), s);
+    h2rat::nn::answer(w, s, probabilities.data());
+    lat.add(Clock::now() - t0);
+    benchmark::DoNotOptimize(probabilities.data());
+  }
+  lat.report(state);
+}
+
+void Encode(benchmark::State& state) {
+  h2rat::EncodedFrame frame(g.model);
+  Latencies lat;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    const h2rat::Status s = g.workspace->encode(g.features.data(), g.features.size(), frame);
+    lat.add(Clock::now() - t0);
+    if (!s) state.SkipWithError(s.message());
+  }
+  lat.report(state);
+}
+
+#if defined(__x86_64__)
+__attribute__((target("avx2"))) float read_all(const float* p, std::size_t n) {
+  __m256 a0 = _mm256_setzero_ps(), a1 = a0, a2 = a0, a3 = a0;
+  for (std::size_t i = 0; i + 32 <= n; i += 32) {
+    a0 = _mm256_add_ps(a0, _mm256_load_ps(p + i));
+    a1 = _mm256_add_ps(a1, _mm256_load_ps(p + i + 8));
+    a2 = _mm256_add_ps(a2, _mm256_load_ps(p + i + 16));
+    a3 = _mm256_add_ps(a3, _mm256_load_ps(p + i + 24));
+  }
+  alignas(32) float out[8];
+  _mm256_store_ps(out, _mm256_add_ps(_mm256_add_ps(a0, a1), _mm256_add_ps(a2, a3)));
+  return out[0] + out[7];
+}
+#else
+float read_all(const float* p, std::size_t n) {
+  float s = 0;
+  for (std::size_t i = 0; i < n; ++i) s += p[i];
+  return s;
+}
+#endif
+
+void StreamRead(benchmark::State& state) {
+  const std::size_t n = static_cast<std::size_t>(state.range(0)) * 1024 / sizeof(float);
+  h2rat::nn::AlignedFloats buffer(n);
+  std::fill(buffer.data(), buffer.data() + n, 1.0f);
+  for (auto _ : state) benchmark::DoNotOptimize(read_all(buffer.data(), n));
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(n * sizeof(float)));
+}
+
+std::vector<float> load_or_make_features(const std::string& path) {
+  std::vector<float> f(h2rat::kFeatureCount);
+  if (!path.empty()) {
+    std::ifstream in(path, std::ios::binary);
+    in.read(reinterpret_cast<char*>(f.data()), static_cast<std::streamsize>(f.size() * sizeof(float)));
+    if (!in) {
+      std::fprintf(stderr, "cannot read %d float32 values from %s\n", h2rat::kFeatureCount, path.c_str());
+      std::exit(3);
+    }
+    return f;
+  }
+  std::mt19937 rng(7);
+  std::normal_distribution<float> n(0.f, 1.f);
+  for (float& v : f) v = std::max(0.f, n(rng)) * 2.f;  // pool5-like: non-negative, half zeros
+  return f;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Our flags first (Google Benchmark keeps the --benchmark_* ones).
+  std::string model_path, features_path, reminder = "the gripper is too high, lower the arm a bit";
+  bool json = false;
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) std::fprintf(stderr, "%s needs a value\n", a.c_str()), std::exit(2);
+      return argv[++i];
+    };
+    if (a == "--model") model_path = value();
+    else if (a == "--features") features_path = value();
+    else if (a == "--reminder") reminder = value();
+    else if (a == "--json") json = true;
+    else if (a == "--help" || a == "-h") {
+      std::printf("reminder_bench --model M.safetensors [--features F.f32] [--reminder TEXT] [--json] "
+                  "[--benchmark_*]\n");
+      return 0;
+    } else rest.push_back(argv[i]);
+  }
+  if (model_path.empty()) return std::fprintf(stderr, "reminder_bench: --model is required (see --help)\n"), 2;
+  static std::string format = "--benchmark_format=json";
+  if (json) rest.push_back(format.data());
+  int bargc = static_cast<int>(rest.size());
+  benchmark::Initialize(&bargc, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(bargc, rest.data())) return 2;
+
+  if (h2rat::Status s = h2rat::Model::load(model_path, g.model); !s)
+    return std::fprintf(stderr, "%s\n", s.message()), 4;
+  g.features = load_or_make_features(features_path);
+  g.reminder = reminder;
+  g.workspace = std::make_unique<h2rat::Workspace>(g.model);
+  g.frame = std::make_unique<h2rat::EncodedFrame>(g.model);
+  if (h2rat::Status s = g.workspace->encode(g.features.data(), g.features.size(), *g.frame); !s)
+    return std::fprintf(stderr, "%s\n", s.message()), 5;
+  h2rat::Assessment a;
+  if (h2rat::Status s = g.workspace->assess(*g.frame, g.reminder, a); !s)
+    return std::fprintf(stderr, "%s\n", s.message()), 5;
+  for (int t = 0; t < a.token_count; ++t) g.ids.push_back(a.tokens[t].id);
+
+  const h2rat::bench::Machine machine = h2rat::bench::describe_machine();
+  const h2rat::ModelDims& d = g.model->dims();
+  const Cost cost = reminder_cost(d, a.token_count);
+  benchmark::AddCustomContext("cpu", machine.cpu);
+  benchmark::AddCustomContext("simd", machine.simd);
+  benchmark::AddCustomContext("load_average_1min", std::to_string(machine.load_average));
+  benchmark::AddCustomContext("kernel", h2rat::nn::kernel_name(g.model->impl().weights.kernel));
+  benchmark::AddCustomContext("model", model_path);
+  char dims[128];
+  std::snprintf(dims, sizeof(dims), "vocab %d, embed %d, hidden %d, attention %d", d.vocab_size, d.embed_dim,
+                d.hidden_dim, d.attention_dim);
+  benchmark::AddCustomContext("dims", dims);
+  benchmark::AddCustomContext("reminder", g.reminder);
+  benchmark::AddCustomContext("tokens", std::to_string(a.token_count));
+  benchmark::AddCustomContext("flops_per_reminder", std::to_string(cost.flops));
+  benchmark::AddCustomContext("weight_bytes_per_reminder", std::to_string(cost.weight_bytes));
+  benchmark::AddCustomContext("recurrent_weight_bytes", std::to_string(4.0 * 4 * d.hidden_dim * d.hidden_dim));
+
+  using h2rat::nn::Kernel;
+  benchmark::RegisterBenchmark("Assess", Assess)->MinTime(1.0);
+  for (Kernel k : {Kernel::avx2, Kernel::generic}) {
+    if (k == Kernel::avx2 && h2rat::nn::cpu_kernel() != Kernel::avx2) continue;
+    benchmark::RegisterBenchmark((std::string("Lstm/") + h2rat::nn::kernel_name(k)).c_str(),
+                                 [k](benchmark::State& s) { Lstm(s, k); })->MinTime(0.5);
+    benchmark::RegisterBenchmark((std::string("Attention/") + h2rat::nn::kernel_name(k)).c_str(),
+                                 [k](benchmark::State& s) { Attention(s, k); })->MinTime(0.5);
+  }
+  benchmark::RegisterBenchmark("Encode", Encode)->MinTime(0.5);
+  const long recurrent_kib = std::max(4L, 16L * d.hidden_dim * d.hidden_dim / 1024);
+  const long path_kib = static_cast<long>((4.0 * 4 * d.hidden_dim * d.hidden_dim + cost.frame_bytes +
+                                           2.0 * 4 * d.attention_dim * d.hidden_dim) / 1024);
+  benchmark::RegisterBenchmark("StreamRead", StreamRead)->Arg(recurrent_kib)->Arg(path_kib)->Arg(256)->MinTime(0.3);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,299 @@
+// AVX2 + FMA kernels of the reminder path; see kernels.h for why they are intrinsics in function-level
+// target attributes rather than Eigen in a translation unit built with -mavx2.
+#include "nn/kernels.h"
+
+#include <cmath>
+#include <cstddef>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define H2RAT_HAVE_X86 1
+#define H2RAT_AVX2 __attribute__((target("avx2,fma")))
+#else
+#define H2RAT_HAVE_X86 0
+#endif
+
+namespace h2rat::nn::avx2 {
+
+#if H2RAT_HAVE_X86
+
+bool cpu_has_avx2_fma() noexcept {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+}
+
+namespace {
+
+// ---- element-wise functions ---------------------------------------------------------------------------------
+// exp by range reduction x = n ln2 + r, |r| <= ln2 / 2, then a Taylor polynomial for e^r and 2^n from the
+// exponent bits. Float: degree 7 (< 6e-9, below float's half ulp); double: degree 10 (see exp_pd). ln2 is split in a high part with trailing
+// zero bits and a low part (Cody-Waite) so n ln2 is subtracted without rounding. n is rounded by adding
+// 1.5 2^m (m = mantissa bits), which leaves n in the low bits of the sum, so 2^n needs one integer add and
+// shift. The polynomials are evaluated by Estrin's scheme (independent pairs, then powers of r^2) rather
+// than Horner's: these loops are bound by the latency of one element's dependency chain over what the
+// core's reorder window can overlap, and Estrin halves that chain.
+
+// c0 + c1 r, one term pair of Estrin's scheme.
+H2RAT_AVX2 inline __m256d pair_pd(__m256d r, double c0, double c1) {
+  return _mm256_fmadd_pd(_mm256_set1_pd(c1), r, _mm256_set1_pd(c0));
+}
+H2RAT_AVX2 inline __m256 pair_ps(__m256 r, float c0, float c1) {
+  return _mm256_fmadd_ps(_mm256_set1_ps(c1), r, _mm256_set1_ps(c0));
+}
+
+// tanh of N vectors at once: tanh(|x|) = (1 - t) / (1 + t) with t = e^(-2|x|) <= 1, sign restored; e^y
+// (y <= 0) as above, degree 7. Each step runs over all N vectors before the next, so N independent chains
+// sit side by side in the instruction stream: the core's floating-point scheduler holds only a few dozen
+// waiting operations, too few to overlap the ~60-cycle chain of one vector with the next one's on its own
+// (one vector at a time ran at ~22 cycles per vector, four side by side at about a third of that).
+// The absolute error is about one float ulp of 1 (6e-8) for every x, which is what matters here: the
+// values are summed into a score.
+template <int N>
+H2RAT_AVX2 inline void tanh_ps(__m256* x) {
+  const __m256 sign = _mm256_set1_ps(-0.0f), one = _mm256_set1_ps(1.0f);
+  const __m256 magic = _mm256_set1_ps(12582912.0f);  // 1.5 * 2^23
+  __m256 y[N], k[N], r[N], t[N];
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) y[i] = _mm256_max_ps(_mm256_mul_ps(_mm256_andnot_ps(sign, x[i]), _mm256_set1_ps(-2.0f)),
+                                                   _mm256_set1_ps(-87.0f));
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) k[i] = _mm256_fmadd_ps(y[i], _mm256_set1_ps(1.44269504088896341f), magic);
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) {
+    const __m256 n = _mm256_sub_ps(k[i], magic);
+    r[i] = _mm256_fnmadd_ps(n, _mm256_set1_ps(0.693359375f), y[i]);
+    r[i] = _mm256_fnmadd_ps(n, _mm256_set1_ps(-2.12194440e-4f), r[i]);
+  }
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) {
+    const __m256 r2 = _mm256_mul_ps(r[i], r[i]);
+    const __m256 lo = _mm256_fmadd_ps(pair_ps(r[i], 1.0f / 2, 1.0f / 6), r2, pair_ps(r[i], 1.0f, 1.0f));
+    const __m256 hi = _mm256_fmadd_ps(pair_ps(r[i], 1.0f / 720, 1.0f / 5040), r2, pair_ps(r[i], 1.0f / 24, 1.0f / 120));
+    t[i] = _mm256_fmadd_ps(hi, _mm256_mul_ps(r2, r2), lo);
+  }
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) {
+    const __m256i e = _mm256_slli_epi32(_mm256_add_epi32(_mm256_castps_si256(k[i]), _mm256_set1_epi32(127)), 23);
+    t[i] = _mm256_mul_ps(t[i], _mm256_castsi256_ps(e));
+  }
+  // 1 / (1 + t) by the reciprocal estimate and one Newton step (relative error ~2e-7 after it, against
+  // vdivps' several-cycle throughput); 1 + t lies in [1, 2], far from the estimate's edge cases.
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) {
+    const __m256 den = _mm256_add_ps(one, t[i]);
+    __m256 inv = _mm256_rcp_ps(den);
+    inv = _mm256_mul_ps(inv, _mm256_fnmadd_ps(den, inv, _mm256_set1_ps(2.0f)));
+    x[i] = _mm256_or_ps(_mm256_mul_ps(_mm256_sub_ps(one, t[i]), inv), _mm256_and_ps(x[i], sign));
+  }
+}
+
+H2RAT_AVX2 inline float horizontal_sum(__m256 v) {
+  __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+  s = _mm_hadd_ps(s, s);
+  s = _mm_hadd_ps(s, s);
+  return _mm_cvtss_f32(s);
+}
+
+// ---- matrix-vector products ---------------------------------------------------------------------------------
+
+// y[0, 8N) (=, +=) A[0, 8N) x over `cols` columns of A (column-major, leading dimension lda): 8N rows held in N
+// AVX accumulators, one broadcast of x and N fused multiply-adds per column.
+template <int N>
+H2RAT_AVX2 inline void gemv_rows(const float* A, int cols, std::ptrdiff_t lda, const float* x, float* y,
+                                 bool accumulate) {
+  __m256 acc[N];
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) acc[i] = accumulate ? _mm256_loadu_ps(y + 8 * i) : _mm256_setzero_ps();
+  for (int c = 0; c < cols; ++c) {
+    const __m256 xc = _mm256_broadcast_ss(x + c);
+    const float* a = A + c * lda;
+#pragma GCC unroll 8
+    for (int i = 0; i < N; ++i) acc[i] = _mm256_fmadd_ps(_mm256_loadu_ps(a + 8 * i), xc, acc[i]);
+  }
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) _mm256_storeu_ps(y + 8 * i, acc[i]);
+}
+
+// z[0, 8N) += A[0, 8N) x for one panel of W_hh (column-major, leading dimension 8N), z in double. The sum
+// runs in float over blocks of kBlock columns and each block's partial sum is added to z in double: a float
+// sum of n terms done in one accumulator is off by about n/sqrt(2) float ulps of a term, in blocks by
+// sqrt(n kBlock / 2), 2x better at d = 64 and 4x at d = 256, for a few conversions per block (the loop is
+// bound by the weights' memory traffic, not by the instructions).
+constexpr int kBlock = 16;
+
+template <int N>
+H2RAT_AVX2 inline void recurrent_rows(const float* A, int cols, const float* x, double* z) {
+  for (int c0 = 0; c0 < cols; c0 += kBlock) {
+    const int c1 = c0 + kBlock < cols ? c0 + kBlock : cols;
+    __m256 acc[N];
+#pragma GCC unroll 8
+    for (int i = 0; i < N; ++i) acc[i] = _mm256_setzero_ps();
+    for (int c = c0; c < c1; ++c) {
+      const __m256 xc = _mm256_broadcast_ss(x + c);
+      const float* a = A + static_cast<std::ptrdiff_t>(c) * (8 * N);
+#pragma GCC unroll 8
+      for (int i = 0; i < N; ++i) acc[i] = _mm256_fmadd_ps(_mm256_load_ps(a + 8 * i), xc, acc[i]);
+    }
+#pragma GCC unroll 8
+    for (int i = 0; i < N; ++i) {
+      double* zi = z + 8 * i;
+      _mm256_storeu_pd(zi, _mm256_add_pd(_mm256_loadu_pd(zi), _mm256_cvtps_pd(_mm256_castps256_ps128(acc[i]))));
+      _mm256_storeu_pd(zi + 4, _mm256_add_pd(_mm256_loadu_pd(zi + 4), _mm256_cvtps_pd(_mm256_extractf128_ps(acc[i], 1))));
+    }
+  }
+}
+
+// e^x of N vectors side by side (see tanh_ps for why side by side), double, degree 10 (truncation
+// r^11 / 11! < 3e-13 relative: far below what parity asks, and 2 multiply-adds shorter than full double).
+template <int N>
+H2RAT_AVX2 inline void exp_pd(__m256d* x) {
+  const __m256d magic = _mm256_set1_pd(6755399441055744.0);  // 1.5 * 2^52
+  __m256d k[N], r[N];
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) {
+    x[i] = _mm256_min_pd(_mm256_max_pd(x[i], _mm256_set1_pd(-708.0)), _mm256_set1_pd(708.0));
+    k[i] = _mm256_fmadd_pd(x[i], _mm256_set1_pd(1.4426950408889634074), magic);
+  }
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) {
+    const __m256d n = _mm256_sub_pd(k[i], magic);
+    r[i] = _mm256_fnmadd_pd(n, _mm256_set1_pd(6.93147180369123816490e-01), x[i]);
+    r[i] = _mm256_fnmadd_pd(n, _mm256_set1_pd(1.90821492927058770002e-10), r[i]);
+  }
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) {
+    const __m256d r2 = _mm256_mul_pd(r[i], r[i]), r4 = _mm256_mul_pd(r2, r2);
+    const __m256d p03 = _mm256_fmadd_pd(pair_pd(r[i], 1.0 / 2, 1.0 / 6), r2, pair_pd(r[i], 1.0, 1.0));
+    const __m256d p47 = _mm256_fmadd_pd(pair_pd(r[i], 1.0 / 720, 1.0 / 5040), r2, pair_pd(r[i], 1.0 / 24, 1.0 / 120));
+    const __m256d p810 = _mm256_fmadd_pd(_mm256_set1_pd(1.0 / 3628800), r2, pair_pd(r[i], 1.0 / 40320, 1.0 / 362880));
+    const __m256d p = _mm256_fmadd_pd(_mm256_fmadd_pd(p810, r4, p47), r4, p03);
+    const __m256i e = _mm256_slli_epi64(_mm256_add_epi64(_mm256_castpd_si256(k[i]), _mm256_set1_epi64x(1023)), 52);
+    x[i] = _mm256_mul_pd(p, _mm256_castsi256_pd(e));
+  }
+}
+
+// The element-wise half of one LSTM step for hidden units [0, d), from z = P column + W_hh h, all in
+// double (see Weights). With e_x = e^-z_x (e_g = e^-2z_g, e_c = e^-2c):
+//   i g = (1 - e_g) / ((1 + e_i)(1 + e_g)),  f c = c / (1 + e_f),  h = (1 - e_c) / ((1 + e_o)(1 + e_c)),
+// i.e. sigmoid(z_i) tanh(z_g) etc. with 3 divisions per unit instead of 5 (a double division is the
+// slowest instruction here). e^x is clamped at 708, so the products stay finite or become inf, whose
+// quotients are the right limits (0).
+H2RAT_AVX2 void lstm_cell(const double* z, int d, double* c, double* h, float* h_float) {
+  const __m256d one = _mm256_set1_pd(1.0), minus_one = _mm256_set1_pd(-1.0), minus_two = _mm256_set1_pd(-2.0);
+  int j = 0;
+  for (; j + 8 <= d; j += 8) {
+    __m256d e[8];  // e_i, e_f, e_g, e_o for units j..j+3, then for j+4..j+7
+    for (int half = 0; half < 2; ++half) {
+      const int u = j + 4 * half;
+      e[4 * half + 0] = _mm256_mul_pd(minus_one, _mm256_loadu_pd(z + u));
+      e[4 * half + 1] = _mm256_mul_pd(minus_one, _mm256_loadu_pd(z + d + u));
+      e[4 * half + 2] = _mm256_mul_pd(minus_two, _mm256_loadu_pd(z + 2 * d + u));
+      e[4 * half + 3] = _mm256_mul_pd(minus_one, _mm256_loadu_pd(z + 3 * d + u));
+    }
+    exp_pd<8>(e);
+    __m256d cn[2], ec[2];
+    for (int half = 0; half < 2; ++half) {
+      const int u = j + 4 * half;
+      const __m256d* eh = e + 4 * half;
+      const __m256d ig = _mm256_div_pd(_mm256_sub_pd(one, eh[2]),
+                                       _mm256_mul_pd(_mm256_add_pd(one, eh[0]), _mm256_add_pd(one, eh[2])));
+      const __m256d fc = _mm256_div_pd(_mm256_loadu_pd(c + u), _mm256_add_pd(one, eh[1]));
+      cn[half] = _mm256_add_pd(fc, ig);
+      ec[half] = _mm256_mul_pd(minus_two, cn[half]);
+    }
+    exp_pd<2>(ec);
+    for (int half = 0; half < 2; ++half) {
+      const int u = j + 4 * half;
+      const __m256d hn = _mm256_div_pd(_mm256_sub_pd(one, ec[half]),
+                                       _mm256_mul_pd(_mm256_add_pd(one, e[4 * half + 3]), _mm256_add_pd(one, ec[half])));
+      _mm256_storeu_pd(c + u, cn[half]);
+      _mm256_storeu_pd(h + u, hn);
+      _mm_storeu_ps(h_float + u, _mm256_cvtpd_ps(hn));
+    }
+  }
+  auto sigmoid = [](double x) { return 1.0 / (1.0 + std::exp(-x)); };
+  for (; j < d; ++j) {
+    c[j] = sigmoid(z[d + j]) * c[j] + sigmoid(z[j]) * (2.0 * sigmoid(2.0 * z[2 * d + j]) - 1.0);
+    h[j] = sigmoid(z[3 * d + j]) * (2.0 * sigmoid(2.0 * c[j]) - 1.0);
+    h_float[j] = static_cast<float>(h[j]);
+  }
+}
+
+}  // namespace
+
+H2RAT_AVX2 void gemv(const float* A, int rows, int cols, int lda, const float* x, float* y,
+                     bool accumulate) noexcept {
+  int r = 0;
+  for (; r + 64 <= rows; r += 64) gemv_rows<8>(A + r, cols, lda, x, y + r, accumulate);
+  for (; r + 8 <= rows; r += 8) gemv_rows<1>(A + r, cols, lda, x, y + r, accumulate);
+  for (; r < rows; ++r) {
+    float sum = accumulate ? y[r] : 0.f;
+    for (int c = 0; c < cols; ++c) sum += A[static_cast<std::ptrdiff_t>(c) * lda + r] * x[c];
+    y[r] = sum;
+  }
+}
+
+H2RAT_AVX2 void lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) noexcept {
+  const int d = w.dims.hidden_dim, G = 4 * d;
+  const int panels = w.gate_rows / kPanelRows;
+  const std::ptrdiff_t panel_size = static_cast<std::ptrdiff_t>(kPanelRows) * d;
+  double* h = s.h.data();
+  double* c = s.c.data();
+  double* z = s.gates.data();  // [gate_rows]: the padding rows get only W_hh's zero rows
+  float* h_float = s.h_float.data();
+  const float* recurrent = w.recurrent.data();
+  for (int j = 0; j < d; ++j) c[j] = 0.0;
+  for (int t = 0; t < count; ++t) {
+    const double* p = w.input_table.data() + static_cast<std::ptrdiff_t>(ids[t]) * G;
+    for (int r = 0; r < G; ++r) z[r] = p[r];
+    if (t > 0) {
+      // W_hh h, panel by panel, in alternating directions: W_hh (1 MiB at d = 256) is larger than a core's
+      // L2, so a pass in one direction evicts its own beginning; the way back starts on the panels still in
+      // L2 from the pass before.
+      for (int q = 0; q < panels; ++q) {
+        const int panel = (t & 1) ? q : panels - 1 - q;
+        recurrent_rows<kPanelRows / 8>(recurrent + panel * panel_size, d, h_float, z + panel * kPanelRows);
+      }
+    }
+    lstm_cell(z, d, c, h, h_float);
+  }
+  for (int j = 0; j < d; ++j) s.u[j] = h_float[j];
+}
+
+H2RAT_AVX2 void attention_scores(const float* projected, int k, const float* q, const float* score, float bias,
+                                 float* scores) noexcept {
+  constexpr int kWide = 4;  // vectors per step, see tanh_ps
+  for (int region = 0; region < kNumRegions; ++region) {
+    const float* col = projected + static_cast<std::ptrdiff_t>(region) * k;
+    __m256 acc[kWide];
+    for (int v = 0; v < kWide; ++v) acc[v] = _mm256_setzero_ps();
+    int i = 0;
+    for (; i + 8 * kWide <= k; i += 8 * kWide) {
+      __m256 x[kWide];
+#pragma GCC unroll 8
+      for (int v = 0; v < kWide; ++v) x[v] = _mm256_add_ps(_mm256_loadu_ps(col + i + 8 * v), _mm256_loadu_ps(q + i + 8 * v));
+      tanh_ps<kWide>(x);
+#pragma GCC unroll 8
+      for (int v = 0; v < kWide; ++v) acc[v] = _mm256_fmadd_ps(_mm256_loadu_ps(score + i + 8 * v), x[v], acc[v]);
+    }
+    for (; i + 8 <= k; i += 8) {
+      __m256 x[1] = {_mm256_add_ps(_mm256_loadu_ps(col + i), _mm256_loadu_ps(q + i))};
+      tanh_ps<1>(x);
+      acc[0] = _mm256_fmadd_ps(_mm256_loadu_ps(score + i), x[0], acc[0]);
+    }
+    float sum = horizontal_sum(_mm256_add_ps(_mm256_add_ps(acc[0], acc[1]), _mm256_add_ps(acc[2], acc[3])));
+    for (; i < k; ++i) sum += score[i] * std::tanh(col[i] + q[i]);
+    scores[region] = sum + bias;
+  }
+}
+
+#else  // not x86: the generic kernel is the only one (cpu_kernel() never picks these)
+
+bool cpu_has_avx2_fma() noexcept { return false; }
+void lstm(const Weights&, const std::int32_t*, int, Scratch&) noexcept {}
+void gemv(const float*, int, int, int, const float*, float*, bool) noexcept {}
+void attention_scores(const float*, int, const float*, const float*, float, float*) noexcept {}
+
+#endif
+
+}  // namespace h2rat::nn::avx2
