@@ -10,3 +10,10 @@ h2rat_add_gtest(NAME core_allocations SOURCES alloc_test.cpp LABELS unit LIBS ${
 add_test(NAME core_reference_fixtures COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_reference.py
          WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
 set_tests_properties(core_reference_fixtures PROPERTIES LABELS "parity" TIMEOUT 120)
+# The same parity and allocation tests on the portable kernel (the default is the CPU's: AVX2 + FMA here).
+add_test(NAME core_parity_generic_kernel COMMAND core_parity WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
+set_tests_properties(core_parity_generic_kernel PROPERTIES LABELS "parity" TIMEOUT 60
+                     ENVIRONMENT "H2RAT_NN_KERNEL=generic")
+add_test(NAME core_allocations_generic_kernel COMMAND core_allocations WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
+set_tests_properties(core_allocations_generic_kernel PROPERTIES LABELS "unit" TIMEOUT 60
+                     ENVIRONMENT "H2RAT_NN_KERNEL=generic")
