@@ -285,6 +285,13 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("dims", dims);
   benchmark::AddCustomContext("reminder", g.reminder);
   benchmark::AddCustomContext("tokens", std::to_string(a.token_count));
+  char answer[160];  // so a peer engine run on the same model and features can be checked against ours
+  std::snprintf(answer, sizeof(answer), "%.9g %.9g %.9g %.9g", a.probabilities[0], a.probabilities[1],
+                a.probabilities[2], a.probabilities[3]);
+  benchmark::AddCustomContext("probabilities", answer);
+  std::string ids;
+  for (int t = 0; t < a.token_count; ++t) ids += (t ? " " : "") + std::to_string(a.tokens[t].id);
+  benchmark::AddCustomContext("token_ids", ids);
   benchmark::AddCustomContext("flops_per_reminder", std::to_string(cost.flops));
   benchmark::AddCustomContext("weight_bytes_per_reminder", std::to_string(cost.weight_bytes));
   benchmark::AddCustomContext("recurrent_weight_bytes", std::to_string(4.0 * 4 * d.hidden_dim * d.hidden_dim));
