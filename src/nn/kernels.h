@@ -24,4 +24,10 @@ void gemv(const float* A, int rows, int cols, int lda, const float* x, float* y,
 void attention_scores(const float* projected, int k, const float* q, const float* score, float bias,
                       float* scores) noexcept;
 
+// The same scores from projected_exp = e^(2 W_I V) (FrameFeatures): exp_q[i] = e^(2 q_i), then per element
+// X = projected_exp * exp_q and tanh = (X - 1) / (X + 1). Returns false (and writes no score) when some
+// |q_i| > kExpFormLimit: the caller then uses attention_scores.
+bool attention_scores_exp(const float* projected_exp, int k, const float* q, const float* score, float bias,
+                          float* exp_q, float* scores) noexcept;
+
 }  // namespace h2rat::nn::avx2

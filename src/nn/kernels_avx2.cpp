@@ -287,12 +287,56 @@ H2RAT_AVX2 void attention_scores(const float* projected, int k, const float* q, 
   }
 }
 
+H2RAT_AVX2 bool attention_scores_exp(const float* projected_exp, int k, const float* q, const float* score,
+                                     float bias, float* exp_q, float* scores) noexcept {
+  for (int i = 0; i < k; ++i) {
+    if (!(std::fabs(q[i]) <= kExpFormLimit)) return false;
+    exp_q[i] = std::exp(2.f * q[i]);
+  }
+  // tanh = (X - 1) / (1 + X) with 1 / (1 + X) by the reciprocal estimate and one Newton step (X + 1 lies in
+  // [1, e^86], inside the estimate's normal range). The absolute error stays about 1e-7: X carries ~3 float
+  // roundings (2e-7 relative), which move (X - 1) / (X + 1) by at most half that.
+  constexpr int kWide = 4;
+  const __m256 one = _mm256_set1_ps(1.0f), two = _mm256_set1_ps(2.0f);
+  for (int region = 0; region < kNumRegions; ++region) {
+    const float* col = projected_exp + static_cast<std::ptrdiff_t>(region) * k;
+    __m256 acc[kWide];
+    for (int v = 0; v < kWide; ++v) acc[v] = _mm256_setzero_ps();
+    int i = 0;
+    for (; i + 8 * kWide <= k; i += 8 * kWide) {
+#pragma GCC unroll 8
+      for (int v = 0; v < kWide; ++v) {
+        const __m256 x = _mm256_mul_ps(_mm256_loadu_ps(col + i + 8 * v), _mm256_loadu_ps(exp_q + i + 8 * v));
+        const __m256 den = _mm256_add_ps(x, one);
+        __m256 inv = _mm256_rcp_ps(den);
+        inv = _mm256_mul_ps(inv, _mm256_fnmadd_ps(den, inv, two));
+        acc[v] = _mm256_fmadd_ps(_mm256_loadu_ps(score + i + 8 * v), _mm256_mul_ps(_mm256_sub_ps(x, one), inv), acc[v]);
+      }
+    }
+    for (; i + 8 <= k; i += 8) {
+      const __m256 x = _mm256_mul_ps(_mm256_loadu_ps(col + i), _mm256_loadu_ps(exp_q + i));
+      const __m256 den = _mm256_add_ps(x, one);
+      __m256 inv = _mm256_rcp_ps(den);
+      inv = _mm256_mul_ps(inv, _mm256_fnmadd_ps(den, inv, two));
+      acc[0] = _mm256_fmadd_ps(_mm256_loadu_ps(score + i), _mm256_mul_ps(_mm256_sub_ps(x, one), inv), acc[0]);
+    }
+    float sum = horizontal_sum(_mm256_add_ps(_mm256_add_ps(acc[0], acc[1]), _mm256_add_ps(acc[2], acc[3])));
+    for (; i < k; ++i) {
+      const float x = col[i] * exp_q[i];
+      sum += score[i] * ((x - 1.f) / (x + 1.f));
+    }
+    scores[region] = sum + bias;
+  }
+  return true;
+}
+
 #else  // not x86: the generic kernel is the only one (cpu_kernel() never picks these)
 
 bool cpu_has_avx2_fma() noexcept { return false; }
 void lstm(const Weights&, const std::int32_t*, int, Scratch&) noexcept {}
 void gemv(const float*, int, int, int, const float*, float*, bool) noexcept {}
 void attention_scores(const float*, int, const float*, const float*, float, float*) noexcept {}
+bool attention_scores_exp(const float*, int, const float*, const float*, float, float*, float*) noexcept { return false; }
 
 #endif
 

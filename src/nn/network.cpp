@@ -104,6 +104,8 @@ void build_input_table(const float* embedding, const float* weight_ih, const flo
 void FrameFeatures::resize(const ModelDims& dims) {
   V.setZero(dims.hidden_dim, kNumRegions);
   for (auto& p : projected) p.setZero(dims.attention_dim, kNumRegions);
+  for (auto& p : projected_exp) p.setOnes(dims.attention_dim, kNumRegions);
+  exp_exact.fill(false);
 }
 
 void Scratch::resize(const ModelDims& dims) {
@@ -117,6 +119,7 @@ void Scratch::resize(const ModelDims& dims) {
   c.setZero(d);
   u.setZero(d);
   q.setZero(k);
+  exp_q.setZero(k);
   v.setZero(d);
   scores.setZero(kNumRegions);
   logits.setZero(kNumTypes);
@@ -127,7 +130,11 @@ void encode_frame(const Weights& w, const float* features, FrameFeatures& out) n
   const ConstMatrixMap F(features, kFeatureChannels, kNumRegions);
   tiled_product(w.image_proj, F, out.V);
   out.V = (out.V.colwise() + w.image_bias).array().tanh().matrix();
-  for (int l = 0; l < kAttentionLayers; ++l) tiled_product(w.attention[l].image, out.V, out.projected[l]);
+  for (int l = 0; l < kAttentionLayers; ++l) {
+    tiled_product(w.attention[l].image, out.V, out.projected[l]);
+    out.exp_exact[l] = out.projected[l].cwiseAbs().maxCoeff() <= kExpFormLimit;
+    out.projected_exp[l] = (2.f * out.projected[l].array().max(-kExpFormLimit).min(kExpFormLimit)).exp().matrix();
+  }
 }
 
 namespace {
@@ -179,7 +186,10 @@ void attend(const Weights& w, const FrameFeatures& frame, int layer, int border,
   if (w.kernel == Kernel::avx2) {
     s.q = a.reminder_bias;
     avx2::gemv(a.reminder.data(), k, d, k, s.u.data(), s.q.data(), true);
-    avx2::attention_scores(projected.data(), k, s.q.data(), a.score.data(), a.score_bias, s.scores.data());
+    if (!frame.exp_exact[layer] ||
+        !avx2::attention_scores_exp(frame.projected_exp[layer].data(), k, s.q.data(), a.score.data(), a.score_bias,
+                                    s.exp_q.data(), s.scores.data()))
+      avx2::attention_scores(projected.data(), k, s.q.data(), a.score.data(), a.score_bias, s.scores.data());
   } else {
     s.q.noalias() = a.reminder * s.u;
     s.q += a.reminder_bias;

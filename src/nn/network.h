@@ -104,8 +104,17 @@ void build_input_table(const float* embedding, const float* weight_ih, const flo
 struct FrameFeatures {
   Matrix V;                                             // [d, 196], column j = region j
   std::array<Matrix, kAttentionLayers> projected;       // W_I^l V, [k, 196]
+  // e^(2 W_I^l V), [k, 196]: with e^(2q) per reminder, tanh(W_I V + q) = (X - 1) / (X + 1), X = their product,
+  // one multiply per element instead of a whole tanh (the AVX2 kernel's form; see attend). Exact (to float
+  // rounding) only while |W_I V| <= kExpFormLimit, which exp_exact says per layer; otherwise the kernel
+  // uses projected and a full tanh.
+  std::array<Matrix, kAttentionLayers> projected_exp;
+  std::array<bool, kAttentionLayers> exp_exact{};
   void resize(const ModelDims& dims);
 };
+
+// |W_I V| and |q| up to this keep e^(2 W_I V) e^(2q) <= e^86 < FLT_MAX and >= e^-86 > FLT_MIN.
+constexpr float kExpFormLimit = 21.5f;
 
 // Per-workspace buffers for one reminder.
 struct Scratch {
@@ -114,6 +123,7 @@ struct Scratch {
   Vector recurrent;       // W_hh h in float, [gate_rows]
   Vector h_float;         // h rounded to float, the product's input [d]
   Vector u, q, v;         // attention query [d], W_Q u + b_Q [k], attended image vector [d]
+  Vector exp_q;           // e^(2q) [k]
   Vector scores;          // [196]
   Vector logits;          // [4]
   void resize(const ModelDims& dims);
