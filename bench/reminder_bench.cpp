@@ -12,6 +12,7 @@
 // Benchmarks:
 //   Assess            Workspace::assess, the public path, with the kernel this CPU gets (kernel in context)
 //   Lstm/<kernel>     nn::run_lstm on the reminder's ids, avx2 and generic
+//   LstmOneWord/<kernel> the same on the first word only (no W_hh product: the element-wise cost per word)
 //   Attention/<kernel> both attention layers and the answer softmax
 //   Encode            Workspace::encode (the frame half: V and W_I V; per frame, not per reminder)
 //   StreamRead/<KiB>  reading a buffer of W_hh's size (and of everything the reminder path reads) with AVX2
@@ -128,6 +129,22 @@ h2rat::nn::Weights weights_with(h2rat::nn::Kernel kernel) {
   h2rat::nn::Weights w = g.model->impl().weights;
   w.kernel = kernel;
   return w;
+}
+
+// The LSTM on the first word only: no W_hh h (h = 0), so this is the element-wise cost of one word (and the
+// table lookup); Lstm minus tokens x this is the time of the W_hh products alone.
+void LstmOneWord(benchmark::State& state, h2rat::nn::Kernel kernel) {
+  const h2rat::nn::Weights w = weights_with(kernel);
+  h2rat::nn::Scratch s;
+  s.resize(w.dims);
+  Latencies lat;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    h2rat::nn::run_lstm(w, g.ids.data(), 1, s);
+    lat.add(Clock::now() - t0);
+    benchmark::DoNotOptimize(s.u.data());
+  }
+  lat.report(state);
 }
 
 void Lstm(benchmark::State& state, h2rat::nn::Kernel kernel) {
@@ -302,6 +319,8 @@ int main(int argc, char** argv) {
     if (k == Kernel::avx2 && h2rat::nn::cpu_kernel() != Kernel::avx2) continue;
     benchmark::RegisterBenchmark((std::string("Lstm/") + h2rat::nn::kernel_name(k)).c_str(),
                                  [k](benchmark::State& s) { Lstm(s, k); })->MinTime(0.5);
+    benchmark::RegisterBenchmark((std::string("LstmOneWord/") + h2rat::nn::kernel_name(k)).c_str(),
+                                 [k](benchmark::State& s) { LstmOneWord(s, k); })->MinTime(0.3);
     benchmark::RegisterBenchmark((std::string("Attention/") + h2rat::nn::kernel_name(k)).c_str(),
                                  [k](benchmark::State& s) { Attention(s, k); })->MinTime(0.5);
   }

@@ -268,9 +268,20 @@ def main() -> int:
             "stream_read_GB_per_s_at_recurrent_size": stream_w["bytes_per_second"] / 1e9 if stream_w else None,
             "stream_read": {k: v["bytes_per_second"] / 1e9 for k, v in stream.items()},
         }
-        if entry["lstm_recurrent_GB_per_s"] and entry["stream_read_GB_per_s_at_recurrent_size"]:
-            entry["lstm_fraction_of_stream_bandwidth"] = (entry["lstm_recurrent_GB_per_s"] /
-                                                          entry["stream_read_GB_per_s_at_recurrent_size"])
+        one_word = b.get(f"LstmOneWord/{ctx['kernel']}", {}).get("median_us")
+        lstm_us = entry["ours"]["lstm_median_us"]
+        if one_word and lstm_us and entry["tokens"] > 1:
+            # The W_hh products alone: the LSTM minus the per-word element-wise work.
+            products_us = lstm_us - entry["tokens"] * one_word
+            entry["ours"]["lstm_one_word_median_us"] = one_word
+            entry["ours"]["lstm_products_us"] = products_us
+            traffic = entry["recurrent_weight_bytes"] * (entry["tokens"] - 1)
+            entry["lstm_products_GB_per_s"] = traffic / (products_us * 1e-6) / 1e9
+            if entry["stream_read_GB_per_s_at_recurrent_size"]:
+                bw = entry["stream_read_GB_per_s_at_recurrent_size"]
+                entry["bandwidth_floor_us"] = traffic / (bw * 1e9) * 1e6
+                entry["lstm_products_fraction_of_stream_bandwidth"] = entry["lstm_products_GB_per_s"] / bw
+                entry["assess_over_floor"] = assess["median_us"] / entry["bandwidth_floor_us"]
         report["models"].append(entry)
     report["load_average_end"] = load_average()
 
@@ -291,17 +302,18 @@ def main() -> int:
               f"{e['eager_module']['median_us']:.0f} | {e['eager']['median_us']:.0f} | "
               f"{e['torchscript']['median_us']:.0f} | {m['ratio_eager_over_ours']:.1f}x | "
               f"{m['ratio_torchscript_over_ours']:.1f}x | {m['max_probability_difference']:.1e} |")
-    print("\n| model | kernel | LSTM µs | attention+answer µs | MFLOP/reminder | weight MB/reminder | "
-          "W_hh MiB | LSTM W_hh GB/s | stream read GB/s at W_hh size | fraction |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("\n| model | kernel | LSTM µs (W_hh products / element-wise) | attention+answer µs | MFLOP/reminder | "
+          "weight MB/reminder | W_hh MiB | W_hh products GB/s | stream read GB/s, W_hh-size buffer | "
+          "W_hh traffic at that bandwidth µs | assess / that floor |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for m in report["models"]:
         o = m["ours"]
-        frac = m.get("lstm_fraction_of_stream_bandwidth")
-        print(f"| {m['name']} | {m['kernel']} | {o['lstm_median_us']:.1f} | {o['attention_median_us']:.1f} | "
+        print(f"| {m['name']} | {m['kernel']} | {o['lstm_median_us']:.1f} ({o.get('lstm_products_us', 0):.1f} / "
+              f"{m['tokens'] * o.get('lstm_one_word_median_us', 0):.1f}) | {o['attention_median_us']:.1f} | "
               f"{m['flops_per_reminder'] / 1e6:.2f} | {m['weight_bytes_per_reminder'] / 1e6:.2f} | "
-              f"{m['recurrent_weight_bytes'] / 2**20:.2f} | {m['lstm_recurrent_GB_per_s'] or 0:.1f} | "
-              f"{m['stream_read_GB_per_s_at_recurrent_size'] or 0:.1f} | "
-              f"{'' if frac is None else f'{frac:.2f}'} |")
+              f"{m['recurrent_weight_bytes'] / 2**20:.2f} | {m.get('lstm_products_GB_per_s', 0):.1f} | "
+              f"{m['stream_read_GB_per_s_at_recurrent_size'] or 0:.1f} | {m.get('bandwidth_floor_us', 0):.0f} | "
+              f"{m.get('assess_over_floor', 0):.2f} |")
     return 0
 
 
