@@ -12,7 +12,8 @@ find_package(assimp REQUIRED)
 
 file(GLOB_RECURSE H2RAT_SIM_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cases/*.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cases/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/avoid/*.cpp)
 add_library(h2rat_simulator STATIC ${CMAKE_CURRENT_SOURCE_DIR}/sim_version.cpp ${H2RAT_SIM_SOURCES})
 target_include_directories(h2rat_simulator PUBLIC ${H2RAT_SOURCE_DIR}/src)
 # SYSTEM: Bullet's headers are not -Wextra clean (unused parameters); our own code still is.

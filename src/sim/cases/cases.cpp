@@ -641,6 +641,7 @@ CaseExecution::~CaseExecution() = default;
 const World& CaseExecution::world() const { return *state_->scene.world; }
 World& CaseExecution::world() { return *state_->scene.world; }
 const scene::SceneLayout& CaseExecution::layout() const { return state_->scene.layout; }
+TaskMonitor& CaseExecution::monitor() { return *state_->monitor; }
 
 CaseResult CaseExecution::run(const RunOptions& options, int max_variations) {
   CaseResult r;

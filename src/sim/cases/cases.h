@@ -82,6 +82,9 @@ class CaseExecution {
   const World& world() const;
   World& world();
   const scene::SceneLayout& layout() const;
+  // The judge watching this run (after run()): a caller that goes on from the moment with its own plan
+  // (failure avoidance, src/sim/avoid/) keeps feeding it, so the spill and arm-hit history is kept.
+  TaskMonitor& monitor();
   const CaseInfo& info() const { return info_; }
   std::uint32_t seed() const { return seed_; }
 

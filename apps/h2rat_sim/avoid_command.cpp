@@ -1,0 +1,388 @@
+// h2rat_sim avoid --episodes N --seed S [--model M] [--json]
+// Failure avoidance closed in the simulator (issue 9, docs/avoidance.md). Episode i runs case i mod 16 on scene
+// seed S + 2 (i div 16) + 1: the odd offsets, i.e. the TEST half of a dataset generated with --seed S
+// (generate_command.cpp splits by seed: odd k test). At the reminder moment it renders the frame, takes a
+// reminder from tools/reminders/generate.py (one call for the whole run, seeded), encodes the frame
+// (h2rat::FrameEncoder), labels the regions with the scene entity classes, assesses, executes the recommended
+// correction and judges the end state by the physics. Baselines on the same episodes: no correction, a random
+// correction (seeded), the oracle correction of the true case.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include <h2rat/h2rat.h>
+#include <h2rat/vision.h>
+#include <nlohmann/json.hpp>
+
+#include "command.h"
+#include "sim/avoid/episode.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace h2rat::sim;
+
+struct AvoidArgs {
+  long long episodes = 0, seed = 1000, reminder_seed = 9, random_seed = 1;
+  std::string model, table, stand_in, details, python = "/usr/bin/python3", generator;
+  bool json = false, baselines_only = false, allow_trunk_mismatch = false;
+};
+
+int usage_error(const std::string& m) {
+  std::cerr << "h2rat_sim avoid: " << m << "\n";
+  return 2;
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string default_generator() {
+  if (const char* env = std::getenv("H2RAT_TOOLS")) return (fs::path(env) / "reminders" / "generate.py").string();
+  return (fs::path(H2RAT_TOOLS_DIR) / "reminders" / "generate.py").string();
+}
+
+// reminders[case][j]: one generator call for the whole run.
+bool generate_reminders(const AvoidArgs& a, long per_case, std::map<std::string, std::vector<std::string>>& out) {
+  std::error_code ec;
+  const fs::path tsv = fs::temp_directory_path(ec) / ("h2rat-avoid-reminders-" + std::to_string(::getpid()) + ".tsv");
+  const std::string cmd = shell_quote(a.python) + " " + shell_quote(a.generator.empty() ? default_generator() : a.generator) +
+                          " --all --per-case " + std::to_string(per_case) + " --seed " + std::to_string(a.reminder_seed) +
+                          " --out " + shell_quote(tsv.string()) + " >/dev/null";
+  const int rc = std::system(cmd.c_str());
+  std::ifstream in(tsv);
+  std::string line;
+  bool header = true;
+  while (rc == 0 && std::getline(in, line)) {
+    if (header) {
+      header = false;
+      continue;
+    }
+    const size_t tab = line.find('\t');
+    if (tab != std::string::npos) out[line.substr(0, tab)].push_back(line.substr(tab + 1));
+  }
+  fs::remove(tsv, ec);
+  if (rc != 0) std::cerr << "h2rat_sim avoid: the reminder generator failed (" << cmd << " exited with " << rc << ")\n";
+  return rc == 0;
+}
+
+// A correction table read from JSON (the file correction-table writes, or a model's): names and P[t][e][c].
+struct Table {
+  std::vector<std::string> entities, corrections;
+  std::vector<std::vector<std::vector<double>>> p;
+  // argmax_c P[type][entity][c] (ties: the smaller index), as the engine picks it; -1 when out of range.
+  int recommend(int type, int entity) const {
+    if (type < 0 || type >= static_cast<int>(p.size()) || entity < 0 || entity >= static_cast<int>(p[type].size())) return -1;
+    const auto& row = p[static_cast<size_t>(type)][static_cast<size_t>(entity)];
+    return static_cast<int>(std::max_element(row.begin(), row.end()) - row.begin());
+  }
+};
+
+bool read_table(const std::string& path, Table& t, std::string& why) {
+  std::ifstream in(path);
+  if (!in) return why = "cannot read '" + path + "'", false;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    t.entities = j.at("entities").get<std::vector<std::string>>();
+    t.corrections = j.at("corrections").get<std::vector<std::string>>();
+    t.p = j.at("probabilities").get<std::vector<std::vector<std::vector<double>>>>();
+  } catch (const std::exception& e) {
+    return why = "'" + path + "': not a correction table (" + std::string(e.what()) + ")", false;
+  }
+  if (t.p.size() != 4) return why = "'" + path + "': probabilities must have 4 rows (one per type)", false;
+  for (const auto& rows : t.p) {
+    if (rows.size() != t.entities.size()) return why = "'" + path + "': one row per entity expected", false;
+    for (const auto& row : rows)
+      if (row.size() != t.corrections.size()) return why = "'" + path + "': one value per correction expected", false;
+  }
+  return true;
+}
+
+// Maps names between a table (or model) and the simulator's catalogue; -1 where a name is unknown.
+std::vector<int> map_names(const std::vector<std::string>& from, int (*index)(const std::string&)) {
+  std::vector<int> m;
+  for (const std::string& n : from) m.push_back(index(n));
+  return m;
+}
+
+// The recommender: the model (frame -> features -> assess), or the documented truth stand-in.
+class Recommender {
+ public:
+  bool open(const AvoidArgs& a, std::string& why) {
+    stand_in_ = a.stand_in == "truth";
+    if (!a.table.empty() && !read_table(a.table, table_, why)) return false;
+    if (stand_in_) {
+      if (a.table.empty()) return why = "--stand-in truth needs --table", false;
+    } else {
+      if (a.model.empty()) return why = "no model: give --model FILE (or --baselines-only, or --stand-in truth --table T)", false;
+      if (h2rat::Status s = h2rat::Model::load(a.model, model_); !s) return why = s.message(), false;
+      if (a.table.empty() && model_->corrections().empty())
+        return why = "the model '" + a.model + "' has no correction table: embed one (tools/train/correction_table.py) or give --table", false;
+      if (h2rat::Status s = h2rat::FrameEncoder::open(h2rat::EncoderOptions{}, encoder_); !s) return why = s.message(), false;
+      if (h2rat::Status s = h2rat::check_trunk(*model_, *encoder_, a.allow_trunk_mismatch); !s) return why = s.message(), false;
+      ws_ = std::make_unique<h2rat::Workspace>(model_);
+      frame_ = std::make_unique<h2rat::EncodedFrame>(model_);
+      features_.resize(h2rat::kFeatureCount);
+      if (a.table.empty()) {
+        model_entity_of_class_.assign(avoid::entity_classes().size(), -1);
+        for (size_t e = 0; e < model_->entities().size(); ++e) {
+          const int c = avoid::entity_class_index(model_->entities()[e]);
+          if (c >= 0) model_entity_of_class_[static_cast<size_t>(c)] = static_cast<int>(e);
+        }
+        correction_of_model_ = map_names(model_->corrections(), avoid::correction_index);
+      }
+    }
+    if (!a.table.empty()) {
+      table_entity_of_class_.assign(avoid::entity_classes().size(), -1);
+      for (size_t e = 0; e < table_.entities.size(); ++e) {
+        const int c = avoid::entity_class_index(table_.entities[e]);
+        if (c >= 0) table_entity_of_class_[static_cast<size_t>(c)] = static_cast<int>(e);
+      }
+      correction_of_table_ = map_names(table_.corrections, avoid::correction_index);
+      use_table_ = true;
+    }
+    return true;
+  }
+
+  struct Answer {
+    int type = -1;
+    int entity = -1;  // simulator class index
+    int correction = -1;  // simulator catalogue index
+    float probability = 0;
+    std::string error;
+  };
+
+  Answer recommend(const avoid::Moment& m, int true_type, const std::string& reminder) {
+    Answer out;
+    if (stand_in_) {
+      out.type = true_type;
+      out.entity = m.truth_entity;
+      from_table(out);
+      return out;
+    }
+    if (h2rat::Status s = encoder_->encode(m.frame, features_.data()); !s) return out.error = s.message(), out;
+    if (h2rat::Status s = ws_->encode(features_.data(), features_.size(), *frame_); !s) return out.error = s.message(), out;
+    // After encode (it clears them): the label of every region, in the model's entity indices.
+    for (int r = 0; r < h2rat::kNumRegions; ++r) {
+      const int c = m.labels[static_cast<size_t>(r)];
+      frame_->region_entity[static_cast<size_t>(r)] = static_cast<std::int16_t>(
+          c < 0 || use_table_ ? -1 : model_entity_of_class_[static_cast<size_t>(c)]);
+    }
+    h2rat::Assessment a;
+    if (h2rat::Status s = ws_->assess(*frame_, reminder, a); !s) return out.error = s.message(), out;
+    out.type = static_cast<int>(a.type);
+    if (use_table_) {
+      out.entity = avoid::attended_class(a.attention, m.labels);
+      from_table(out);
+    } else {
+      out.entity = a.attended_entity < 0 ? -1 : avoid::entity_class_index(model_->entities()[static_cast<size_t>(a.attended_entity)]);
+      out.correction = a.correction < 0 ? -1 : correction_of_model_[static_cast<size_t>(a.correction)];
+      out.probability = a.correction_probability;
+    }
+    return out;
+  }
+
+  std::string describe() const {
+    if (stand_in_) return "stand-in: true type + human-truth attention + table";
+    return std::string("model") + (use_table_ ? " + --table" : " (its own correction table)");
+  }
+
+ private:
+  void from_table(Answer& out) const {
+    const int e = out.entity < 0 ? -1 : table_entity_of_class_[static_cast<size_t>(out.entity)];
+    const int c = table_.recommend(out.type, e);
+    if (c < 0) return;
+    out.correction = correction_of_table_[static_cast<size_t>(c)];
+    out.probability = static_cast<float>(table_.p[static_cast<size_t>(out.type)][static_cast<size_t>(e)][static_cast<size_t>(c)]);
+  }
+
+  bool stand_in_ = false, use_table_ = false;
+  Table table_;
+  std::vector<int> table_entity_of_class_, correction_of_table_, model_entity_of_class_, correction_of_model_;
+  std::shared_ptr<const h2rat::Model> model_;
+  std::unique_ptr<h2rat::FrameEncoder> encoder_;
+  std::unique_ptr<h2rat::Workspace> ws_;
+  std::unique_ptr<h2rat::EncodedFrame> frame_;
+  std::vector<float> features_;
+};
+
+struct Tally {
+  long n = 0, model = 0, none = 0, random = 0, oracle = 0;
+  nlohmann::json json(bool with_model) const {
+    auto rate = [this](long k) { return n ? static_cast<double>(k) / n : 0.0; };
+    nlohmann::json j = {{"episodes", n}, {"none", rate(none)}, {"random", rate(random)}, {"oracle", rate(oracle)}};
+    if (with_model) j["avoidance_rate"] = rate(model);
+    return j;
+  }
+};
+
+void progress(long done, long total, long avoided, double seconds) {
+  const int width = 30;
+  const int filled = total ? static_cast<int>(width * done / total) : width;
+  std::fprintf(stderr, "\r[%s%s] %ld/%ld episodes, %ld avoided, %.1f s/episode ", std::string(filled, '#').c_str(),
+               std::string(width - filled, '.').c_str(), done, total, avoided, done ? seconds / done : 0.0);
+  std::fflush(stderr);
+}
+
+int run_avoid(const AvoidArgs& a) {
+  if (a.episodes < 1 || a.episodes > 100000) return usage_error("--episodes must be in 1..100000");
+  const long per_case = (a.episodes + 15) / 16;
+  if (a.seed < 0 || a.seed + 2 * per_case + 1 > 0xffffffffLL) return usage_error("--seed + 2 x episodes/16 must stay within 0..4294967295");
+  if (!a.stand_in.empty() && a.stand_in != "truth") return usage_error("--stand-in: only 'truth' is known");
+  const bool with_model = !a.baselines_only;
+  Recommender recommender;
+  std::string why;
+  if (with_model && !recommender.open(a, why)) {
+    std::cerr << "h2rat_sim avoid: " << why << "\n";
+    return 2;
+  }
+  std::map<std::string, std::vector<std::string>> reminders;
+  if (with_model && !a.stand_in.size() && !generate_reminders(a, per_case, reminders)) return 1;
+  std::ofstream details;
+  if (!a.details.empty()) {
+    details.open(a.details);
+    if (!details) return usage_error("cannot write --details '" + a.details + "'");
+  }
+  const auto& cases_list = cases::all_cases();
+  const int corrections = static_cast<int>(avoid::correction_names().size());
+  render::OffscreenRenderer renderer;
+  Tally all;
+  std::map<std::string, Tally> per_type, per_case_tally;
+  long skipped = 0;
+  const auto start = std::chrono::steady_clock::now();
+  progress(0, a.episodes, 0, 0);
+  for (long i = 0; i < a.episodes; ++i) {
+    const cases::CaseInfo& info = cases_list[static_cast<size_t>(i % 16)];
+    const long j = i / 16;
+    const auto seed = static_cast<std::uint32_t>(a.seed + 2 * j + 1);
+    nlohmann::json d = {{"episode", i}, {"case", info.id}, {"seed", seed}};
+    try {
+      avoid::Episode ep(info, seed);
+      const avoid::Moment& m = ep.moment(&renderer);
+      std::mt19937 rng(static_cast<std::uint32_t>(a.random_seed * 1000003 + i));
+      const int random = static_cast<int>(rng() % static_cast<std::uint32_t>(corrections));
+      const int oracle = avoid::oracle_correction(info.id);
+      std::map<int, avoid::Outcome> outcomes;
+      auto outcome = [&](int c) -> const avoid::Outcome& {
+        auto it = outcomes.find(c);
+        if (it == outcomes.end()) it = outcomes.emplace(c, ep.corrected(c)).first;
+        return it->second;
+      };
+      auto name = [](int c) { return c < 0 ? std::string("none") : avoid::correction_names()[static_cast<size_t>(c)]; };
+      const bool none_ok = outcome(-1).judgement.success, random_ok = outcome(random).judgement.success,
+                 oracle_ok = outcome(oracle).judgement.success;
+      bool model_ok = false;
+      if (with_model) {
+        const auto& rs = reminders[info.id];
+        const std::string reminder = rs.empty() ? "" : rs[static_cast<size_t>(j) % rs.size()];
+        const Recommender::Answer ans = recommender.recommend(m, static_cast<int>(info.type), reminder);
+        if (!ans.error.empty()) throw std::runtime_error("assess: " + ans.error);
+        const avoid::Outcome& o = outcome(ans.correction);
+        model_ok = o.judgement.success;
+        d["reminder"] = reminder;
+        d["predicted_type"] = ans.type < 0 ? "none" : h2rat::type_name(static_cast<h2rat::AbnormalType>(ans.type));
+        d["attended_entity"] = ans.entity < 0 ? "none" : avoid::entity_classes()[static_cast<size_t>(ans.entity)];
+        d["correction"] = name(ans.correction);
+        d["correction_probability"] = ans.probability;
+        d["result"] = o.judgement.reason;
+        if (!o.plan_error.empty()) d["plan_error"] = o.plan_error;
+      }
+      d["truth_entity"] = m.truth_entity < 0 ? "none" : avoid::entity_classes()[static_cast<size_t>(m.truth_entity)];
+      d["none"] = {none_ok, outcome(-1).judgement.reason};
+      d["random"] = {name(random), random_ok, outcome(random).judgement.reason};
+      d["oracle"] = {name(oracle), oracle_ok, outcome(oracle).judgement.reason};
+      if (!outcome(oracle).plan_error.empty()) d["oracle_plan_error"] = outcome(oracle).plan_error;
+      d["oracle_steps"] = outcome(oracle).steps;
+      for (Tally* t : {&all, &per_type[cases::type_name(info.type)], &per_case_tally[info.id]}) {
+        ++t->n;
+        t->model += model_ok;
+        t->none += none_ok;
+        t->random += random_ok;
+        t->oracle += oracle_ok;
+      }
+    } catch (const std::exception& e) {
+      ++skipped;
+      d["skipped"] = e.what();
+    }
+    if (details) details << d.dump() << "\n";
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    progress(i + 1, a.episodes, with_model ? all.model : all.oracle, s);
+  }
+  std::fprintf(stderr, "\n");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  auto rate = [](long k, long n) { return n ? static_cast<double>(k) / n : 0.0; };
+  nlohmann::json out;
+  if (with_model) out["avoidance_rate"] = rate(all.model, all.n);
+  nlohmann::json pt = nlohmann::json::object(), pc = nlohmann::json::object();
+  for (const auto& [k, t] : per_type) pt[k] = with_model ? nlohmann::json(rate(t.model, t.n)) : t.json(false);
+  for (const auto& [k, t] : per_case_tally) pc[k] = with_model ? nlohmann::json(rate(t.model, t.n)) : t.json(false);
+  out["per_type"] = pt;
+  out["per_case"] = pc;
+  out["baselines"] = {{"none", rate(all.none, all.n)}, {"random", rate(all.random, all.n)}, {"oracle", rate(all.oracle, all.n)}};
+  out["episodes"] = all.n;
+  out["skipped"] = skipped;
+  out["seeds"] = "case i mod 16 on seed " + std::to_string(a.seed) + " + 2*(i div 16) + 1 (a dataset's odd, test offsets)";
+  out["recommender"] = with_model ? recommender.describe() : "none (--baselines-only)";
+  out["seconds_per_episode"] = a.episodes ? seconds / a.episodes : 0.0;
+  if (with_model) {
+    nlohmann::json base_t = nlohmann::json::object(), base_c = nlohmann::json::object();
+    for (const auto& [k, t] : per_type) base_t[k] = t.json(false);
+    for (const auto& [k, t] : per_case_tally) base_c[k] = t.json(false);
+    out["baselines_per_type"] = base_t;
+    out["baselines_per_case"] = base_c;
+  }
+  if (a.json) {
+    std::cout << out.dump() << "\n";
+  } else {
+    std::printf("%-24s %9s %9s %9s %9s %9s\n", "", "episodes", with_model ? "avoided" : "", "none", "random", "oracle");
+    auto row = [&](const std::string& k, const Tally& t) {
+      std::printf("%-24s %9ld %9s %9.3f %9.3f %9.3f\n", k.c_str(), t.n,
+                  with_model ? std::to_string(rate(t.model, t.n)).substr(0, 5).c_str() : "", rate(t.none, t.n),
+                  rate(t.random, t.n), rate(t.oracle, t.n));
+    };
+    row("all", all);
+    for (const auto& [k, t] : per_type) row(k, t);
+    for (const auto& [k, t] : per_case_tally) row(k, t);
+    std::printf("%ld skipped (no reminder moment), %.2f s per episode, recommender: %s\n", skipped,
+                out["seconds_per_episode"].get<double>(), out["recommender"].get<std::string>().c_str());
+  }
+  return 0;
+}
+
+void add_avoid(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("avoid", "Failure avoidance: assess at the reminder moment, correct, judge (docs/avoidance.md)");
+  auto args = std::make_shared<AvoidArgs>();
+  cmd->add_option("--episodes", args->episodes, "episodes (case i mod 16)")->required();
+  cmd->add_option("--seed", args->seed, "dataset seed S: episodes use S + 2j + 1, the test half (default 1000)");
+  cmd->add_option("--model", args->model, "model file with a correction table (or give --table)");
+  cmd->add_option("--table", args->table, "correction table JSON used instead of the model's");
+  cmd->add_option("--stand-in", args->stand_in,
+                  "'truth': true type + human-truth attention instead of a model (development only)");
+  cmd->add_flag("--baselines-only", args->baselines_only, "no recommender: only none / random / oracle");
+  cmd->add_option("--reminder-seed", args->reminder_seed, "seed of the reminder generator (default 9)");
+  cmd->add_option("--random-seed", args->random_seed, "seed of the random-correction baseline (default 1)");
+  cmd->add_option("--details", args->details, "one JSON line per episode");
+  cmd->add_option("--python", args->python, "interpreter for the reminder generator (default /usr/bin/python3)");
+  cmd->add_option("--generator", args->generator, "reminder generator script (default tools/reminders/generate.py)");
+  cmd->add_flag("--allow-trunk-mismatch", args->allow_trunk_mismatch, "only warn when the trunk is not the model's");
+  cmd->add_flag("--json", args->json, "print the result as JSON");
+  cmd->callback([args, &exit_code] { exit_code = run_avoid(*args); });
+}
+
+const h2rat::sim_cli::Registrar registrar(add_avoid);
+
+}  // namespace
