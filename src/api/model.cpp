@@ -284,6 +284,7 @@ void assemble(const io::TensorFile& file, nn::Weights& w) {
                         file.find("lstm.weight_ih_l0")->values.data(), file.find("lstm.bias_ih_l0")->values.data(),
                         file.find("lstm.bias_hh_l0")->values.data(), w);
   nn::pack_recurrent(file.find("lstm.weight_hh_l0")->values.data(), w);
+  nn::build_first_word_table(w);
   w.image_proj = matrix(file, "image_proj.weight");
   w.image_bias = vector(file, "image_proj.bias");
   for (int l = 0; l < nn::kAttentionLayers; ++l) {

@@ -117,9 +117,10 @@ H2RAT_AVX2 inline void gemv_rows(const float* A, int cols, std::ptrdiff_t lda, c
 // z[0, 8N) += A[0, 8N) x for one panel of W_hh (column-major, leading dimension 8N), z in double. The sum
 // runs in float over blocks of kBlock columns and each block's partial sum is added to z in double: a float
 // sum of n terms done in one accumulator is off by about n/sqrt(2) float ulps of a term, in blocks by
-// sqrt(n kBlock / 2), 2x better at d = 64 and 4x at d = 256, for a few conversions per block (the loop is
-// bound by the weights' memory traffic, not by the instructions).
-constexpr int kBlock = 16;
+// sqrt(n kBlock / 2), 2.8x better at d = 64 and 5.7x at d = 256. It costs a few conversions per block: about
+// 5 % of the LSTM's time at kBlock 16, a little more at 8, the size at which a random d = 256 model's smallest
+// components of R (|R_j| ~ 2e-4) stay within the parity tolerance (tests/core/kernel_test.cpp; 1.2e-5 at 16).
+constexpr int kBlock = 8;
 
 template <int N>
 H2RAT_AVX2 inline void recurrent_rows(const float* A, int cols, const float* x, double* z) {
@@ -242,11 +243,32 @@ H2RAT_AVX2 void lstm(const Weights& w, const std::int32_t* ids, int count, Scrat
   double* z = s.gates.data();  // [gate_rows]: the padding rows get only W_hh's zero rows
   float* h_float = s.h_float.data();
   const float* recurrent = w.recurrent.data();
-  for (int j = 0; j < d; ++j) c[j] = 0.0;
-  for (int t = 0; t < count; ++t) {
+  int t = 0;
+  bool have_recurrent = false;  // z holds W_hh h_1 from the first-word table
+  if (w.first_word.size() > 0) {
+    const double* first = w.first_word.data() + static_cast<std::ptrdiff_t>(ids[0]) * 6 * d;
+    for (int j = 0; j < d; ++j) {
+      h[j] = first[j];
+      c[j] = first[d + j];
+      h_float[j] = static_cast<float>(h[j]);
+    }
+    if (count > 1) {
+      for (int r = 0; r < G; ++r) z[r] = first[2 * d + r];
+      have_recurrent = true;
+    }
+    t = 1;
+  } else {
+    for (int j = 0; j < d; ++j) c[j] = 0.0;
+  }
+  for (; t < count; ++t) {
     const double* p = w.input_table.data() + static_cast<std::ptrdiff_t>(ids[t]) * G;
-    for (int r = 0; r < G; ++r) z[r] = p[r];
-    if (t > 0) {
+    if (have_recurrent) {
+      for (int r = 0; r < G; ++r) z[r] += p[r];
+      have_recurrent = false;
+    } else {
+      for (int r = 0; r < G; ++r) z[r] = p[r];
+    }
+    if (t > 1 || (t == 1 && w.first_word.size() == 0)) {
       // W_hh h, panel by panel, in alternating directions: W_hh (1 MiB at d = 256) is larger than a core's
       // L2, so a pass in one direction evicts its own beginning; the way back starts on the panels still in
       // L2 from the pass before.

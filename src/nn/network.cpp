@@ -89,6 +89,26 @@ void pack_recurrent(const float* weight_hh, Weights& w) {
   }
 }
 
+void build_first_word_table(Weights& w) {
+  const int d = w.dims.hidden_dim, V = w.dims.vocab_size, G = 4 * d;
+  w.first_word.resize(0, 0);
+  if (48.0 * d * V > kMaxFirstWordTableBytes) return;
+  // h_1 and c_1 for every word at once: the gates of a zero state are the table columns themselves.
+  auto sigmoid = [](const auto& x) { return (1.0 + (-x).exp()).inverse(); };
+  const auto z = [&](int block) { return w.input_table.middleRows(block * d, d).array(); };
+  const MatrixD c = (sigmoid(z(0)) * (2.0 * sigmoid(2.0 * z(2)) - 1.0)).matrix();
+  const MatrixD h = (sigmoid(z(3)) * (2.0 * sigmoid(2.0 * c.array()) - 1.0)).matrix();
+  MatrixD recurrent(G, d);  // W_hh in double, unpacked from the panels
+  for (int row = 0; row < G; ++row)
+    for (int col = 0; col < d; ++col)
+      recurrent(row, col) =
+          w.recurrent.data()[(static_cast<std::size_t>(row / kPanelRows) * d + col) * kPanelRows + row % kPanelRows];
+  w.first_word.resize(6 * d, V);
+  w.first_word.topRows(d) = h;
+  w.first_word.middleRows(d, d) = c;
+  w.first_word.bottomRows(G).noalias() = recurrent * h;
+}
+
 void build_input_table(const float* embedding, const float* weight_ih, const float* bias_ih,
                        const float* bias_hh, Weights& w) {
   const int V = w.dims.vocab_size, E = w.dims.embed_dim, G = 4 * w.dims.hidden_dim;
@@ -145,16 +165,33 @@ void lstm_generic(const Weights& w, const std::int32_t* ids, int count, Scratch&
   using PanelMap = Eigen::Map<const Eigen::Matrix<float, kPanelRows, Eigen::Dynamic>, Eigen::Aligned64>;
   s.h.setZero();
   s.c.setZero();
-  for (int t = 0; t < count; ++t) {
+  int t = 0;
+  bool have_recurrent = false;  // s.gates holds W_hh h_1 from the first-word table
+  if (w.first_word.size() > 0) {
+    const auto first = w.first_word.col(ids[0]);
+    s.h = first.head(d);
+    s.c = first.segment(d, d);
+    if (count > 1) {
+      s.gates.head(4 * d) = first.tail(4 * d);
+      have_recurrent = true;
+    }
+    t = 1;
+  }
+  for (; t < count; ++t) {
     // z = P[:, id] + W_hh h (h = 0 before the first token); the product in float (see Weights).
-    s.gates.head(4 * d) = w.input_table.col(ids[t]);
-    if (t > 0) {
-      s.h_float = s.h.cast<float>();
-      for (int p = 0; p < panels; ++p) {
-        const PanelMap panel(w.recurrent.data() + static_cast<std::ptrdiff_t>(p) * kPanelRows * d, kPanelRows, d);
-        s.recurrent.segment<kPanelRows>(p * kPanelRows).noalias() = panel * s.h_float;
+    if (have_recurrent) {
+      s.gates.head(4 * d) += w.input_table.col(ids[t]);
+      have_recurrent = false;
+    } else {
+      s.gates.head(4 * d) = w.input_table.col(ids[t]);
+      if (t > 0) {
+        s.h_float = s.h.cast<float>();
+        for (int p = 0; p < panels; ++p) {
+          const PanelMap panel(w.recurrent.data() + static_cast<std::ptrdiff_t>(p) * kPanelRows * d, kPanelRows, d);
+          s.recurrent.segment<kPanelRows>(p * kPanelRows).noalias() = panel * s.h_float;
+        }
+        s.gates.head(4 * d) += s.recurrent.head(4 * d).cast<double>();
       }
-      s.gates.head(4 * d) += s.recurrent.head(4 * d).cast<double>();
     }
     // PyTorch gate order: input, forget, cell (g), output. sigmoid(x) = 1 / (1 + e^-x) and
     // tanh(x) = 2 sigmoid(2x) - 1 use Eigen's vectorised double exp (its tanh is scalar for double).

@@ -84,6 +84,13 @@ struct Weights {
   // O(d^2), so double costs little.
   MatrixD input_table;
   AlignedFloats recurrent;  // W_hh [4d, d] in panels (see kPanelRows); gate blocks i, f, g, o (PyTorch)
+  // The LSTM state after the first word, per vocabulary word: h = c = 0 before it, so h_1, c_1 and the
+  // recurrent half of the second word's gates, W_hh h_1, depend on that word alone. Column `id` holds
+  // [h_1 (d), c_1 (d), W_hh h_1 (4d)] in double (the product exact rather than float32), so a reminder starts
+  // at its second word with z = P[:, id_2] + W_hh h_1 ready: one W_hh pass (a whole 4 d^2 weight read)
+  // and one element-wise step fewer per reminder. Memory 48 d V bytes; built only when that is at most
+  // kMaxFirstWordTableBytes (empty otherwise, and the LSTM starts from h = 0 as usual).
+  MatrixD first_word;
   int gate_rows = 0;        // 4d padded to a multiple of kPanelRows
   Matrix image_proj;      // W_i [d, 512]
   Vector image_bias;      // b_i [d]
@@ -94,6 +101,11 @@ struct Weights {
 
 // Packs the row-major PyTorch W_hh [4d, d] into w.recurrent's panels (w.dims must be set).
 void pack_recurrent(const float* weight_hh, Weights& w);
+
+constexpr double kMaxFirstWordTableBytes = 64.0 * 1024 * 1024;
+// Builds w.first_word from w.input_table and w.recurrent (call after both), or leaves it empty when it would
+// exceed kMaxFirstWordTableBytes.
+void build_first_word_table(Weights& w);
 
 // Builds the input table from the row-major PyTorch tensors embedding [V, E], W_ih [4d, E], b_ih, b_hh [4d].
 // Accumulates in double so the table is the correctly rounded value of each column.
