@@ -10,9 +10,13 @@
 // when given), else the frames are encoded now with the engine's FrameEncoder.
 // Reminders: DIR/pairs.tsv (made by tools/train/make_pairs.py when missing), or with --reminders every
 // reminder of FILE.tsv (columns case, reminder) on the frames of its case in DIR.
+// --reminders without DIR: fresh frames of every case are rendered first by the simulator on seeds no dataset
+// of ours uses (`h2rat_sim generate --seed --fresh-seed --per-case --fresh-per-case`, run as a separate program:
+// the engine's tools never link the simulator), then scored as `DIR --split all`.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <set>
@@ -44,6 +48,10 @@ struct Options {
   std::string dir, model = "models/h2rat-jaco.safetensors", split = "test", features, trunk;
   std::string backend = "auto", precision = "auto", plot, reminders, figure;
   int threads = 0, border_ring = -1, frames_per_reminder = 0;
+  // Fresh frames for --reminders without DIR (seeds far from the datasets': generate uses --seed 1000).
+  long long fresh_seed = 7000000;
+  int fresh_per_case = 6;
+  std::string fresh_dir, simulator;
   bool encode = false, json_out = false, allow_mismatch = false;
 };
 
@@ -221,16 +229,51 @@ Status build_pairs(const Options& o, const std::vector<Sample>& samples, const s
   return Status::Ok();
 }
 
-int run(const Options& o) {
-  if (o.dir.empty()) {
-    std::fprintf(stderr,
-                 "h2rat_eval: --reminders without DIR would render fresh frames of each case with the simulator "
-                 "(h2rat_sim generate/render, issue 6), which is not available yet. Until it is, render or "
-                 "collect frames on unseen seeds into a dataset directory and run: h2rat_eval DIR --split all "
-                 "--reminders %s\n",
-                 o.reminders.c_str());
-    return 3;
+// The h2rat_sim to run: --simulator, $H2RAT_SIM, beside this program (installed), its build-tree sibling, PATH.
+std::string find_simulator(const Options& o) {
+  namespace fs = std::filesystem;
+  if (!o.simulator.empty()) return o.simulator;
+  if (const char* env = std::getenv("H2RAT_SIM")) return env;
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec)
+    for (const fs::path& p : {self.parent_path() / "h2rat_sim", self.parent_path().parent_path() / "h2rat_sim" / "h2rat_sim"})
+      if (fs::is_regular_file(p, ec)) return p.string();
+  return "h2rat_sim";
+}
+
+// Renders frames of every case on seeds from `fresh_seed` into a dataset directory (kept and reused: generate
+// resumes) and points `o` at it. Two seeds more than `fresh_per_case` per case, and each reminder scored on at
+// most `fresh_per_case` of them: a few episodes of some cases never reach their reminder moment (generate
+// logs them), and every case should still get its full count.
+Status render_fresh_frames(Options& o) {
+  namespace fs = std::filesystem;
+  if (o.fresh_per_case < 1) return Status::Error(StatusCode::invalid_argument, "--fresh-per-case must be at least 1");
+  if (o.fresh_dir.empty()) {
+    std::error_code ec;
+    fs::path tmp = fs::temp_directory_path(ec);
+    if (ec) tmp = "/tmp";
+    o.fresh_dir = (tmp / ("h2rat-eval-fresh-" + std::to_string(o.fresh_seed) + "x" + std::to_string(o.fresh_per_case))).string();
   }
+  const std::string cmd = shell_quote(find_simulator(o)) + " generate --out " + shell_quote(o.fresh_dir) +
+                          " --per-case " + std::to_string(o.fresh_per_case + 2) + " --seed " +
+                          std::to_string(o.fresh_seed) + " 1>&2";
+  std::fprintf(stderr, "h2rat_eval: rendering fresh frames: %s\n", cmd.c_str());
+  const int rc = std::system(cmd.c_str());
+  // generate exits 1 when a few samples found no reminder moment; the index then lists the others.
+  std::error_code ec;
+  if (rc != 0 && !fs::is_regular_file(fs::path(o.fresh_dir) / "index.jsonl", ec))
+    return Status::Error(StatusCode::io_error, "the simulator could not render fresh frames (%s exited with %d); "
+                         "set --simulator or $H2RAT_SIM, or give a dataset directory", cmd.c_str(), rc);
+  o.dir = o.fresh_dir;
+  o.split = "all";
+  if (o.frames_per_reminder == 0) o.frames_per_reminder = o.fresh_per_case;
+  return Status::Ok();
+}
+
+int run(Options o) {
+  if (o.dir.empty())
+    if (Status s = render_fresh_frames(o); !s) return fail(s);
   std::shared_ptr<const h2rat::Model> model;
   if (Status s = h2rat::Model::load(o.model, model); !s) return fail(s);
   std::vector<Sample> samples;
@@ -410,6 +453,14 @@ int main(int argc, char** argv) {
                  "frames of its case");
   app.add_option("--frames-per-reminder", o.frames_per_reminder, "With --reminders: at most N frames per reminder "
                  "(0 = all)")->check(CLI::NonNegativeNumber);
+  app.add_option("--fresh-seed", o.fresh_seed, "--reminders without DIR: first scene seed of the fresh frames")
+      ->check(CLI::Range(0LL, 4000000000LL));
+  app.add_option("--fresh-per-case", o.fresh_per_case, "--reminders without DIR: fresh frames per case (each reminder is scored on this many)")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--fresh-dir", o.fresh_dir, "--reminders without DIR: where the fresh frames go (default: a "
+                 "directory in $TMPDIR named after the seed; reused)");
+  app.add_option("--simulator", o.simulator, "The h2rat_sim program for fresh frames (default: $H2RAT_SIM, then "
+                 "beside h2rat_eval, then PATH)");
   app.add_flag("--allow-trunk-mismatch", o.allow_mismatch, "Evaluate even if the features come from another trunk");
   app.set_version_flag("--version", std::string("h2rat_eval ") + h2rat::version());
   CLI11_PARSE(app, argc, argv);

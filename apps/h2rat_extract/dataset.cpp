@@ -200,13 +200,13 @@ Status read_pairs_file(const std::string& path, const std::vector<Sample>& sampl
   return Status::Ok();
 }
 
+}  // namespace
+
 std::string shell_quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
 }
-
-}  // namespace
 
 Status load_pairs(const std::string& dir, const std::vector<Sample>& samples, const std::string& python_tools,
                   std::vector<Pair>& out) {

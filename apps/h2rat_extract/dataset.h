@@ -51,6 +51,9 @@ Status load_pairs(const std::string& dir, const std::vector<Sample>& samples, co
 // Reads a TSV with a header whose first column is case (or key) and second reminder.
 Status load_reminders_by_case(const std::string& path, std::vector<std::pair<std::string, std::string>>& out);
 
+// `s` quoted for /bin/sh (single quotes), for the commands the tools run (make_pairs.py, h2rat_sim).
+std::string shell_quote(const std::string& s);
+
 // Distinct frame paths in index order.
 std::vector<std::string> distinct_frames(const std::vector<Sample>& samples);
 
