@@ -25,6 +25,7 @@
 #include <h2rat/h2rat.h>
 #include <h2rat/vision.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "command.h"
 #include "sim/avoid/episode.h"
@@ -36,7 +37,8 @@ using namespace h2rat::sim;
 
 struct AvoidArgs {
   long long episodes = 0, seed = 1000, reminder_seed = 9, random_seed = 1;
-  std::string model, table, stand_in, details, python = "/usr/bin/python3", generator;
+  std::string model, table, stand_in, details, python = "/usr/bin/python3", generator, shard, frames;
+  std::vector<std::string> cache;
   bool json = false, baselines_only = false, allow_trunk_mismatch = false;
 };
 
@@ -220,6 +222,59 @@ class Recommender {
   std::vector<float> features_;
 };
 
+// Outcomes of (case, seed, correction) runs kept between runs of the command (the simulation is
+// deterministic): the baselines of a long run can be computed once, before the model exists. The key
+// carries kExecutorVersion: bump it whenever the cases, the catalogue or the executor change.
+constexpr const char* kExecutorVersion = "avoid-2";
+class OutcomeCache {
+ public:
+  bool open(const std::vector<std::string>& paths, std::string& why) {
+    for (const std::string& path : paths) {
+      std::ifstream in(path);
+      std::string line;
+      while (std::getline(in, line)) {
+        try {
+          const nlohmann::json j = nlohmann::json::parse(line);
+          avoid::Outcome o;
+          o.corrected = j.at("corrected").get<bool>();
+          o.judgement.success = j.at("success").get<bool>();
+          o.judgement.reason = j.at("reason").get<std::string>();
+          o.plan_error = j.value("plan_error", "");
+          entries_[j.at("key").get<std::string>()] = o;
+        } catch (const std::exception&) {
+          // A line cut short by an interrupted run: ignored (the run is simply done again).
+        }
+      }
+    }
+    if (!paths.empty()) {
+      out_.open(paths.front(), std::ios::app);
+      if (!out_) return why = "cannot append to --cache '" + paths.front() + "'", false;
+    }
+    return true;
+  }
+  static std::string key(const std::string& case_id, std::uint32_t seed, const std::string& correction) {
+    return std::string(kExecutorVersion) + "|" + case_id + "|" + std::to_string(seed) + "|" + correction;
+  }
+  const avoid::Outcome* find(const std::string& k) const {
+    const auto it = entries_.find(k);
+    return it == entries_.end() ? nullptr : &it->second;
+  }
+  void put(const std::string& k, const avoid::Outcome& o) {
+    entries_[k] = o;
+    if (out_) {
+      out_ << nlohmann::json{{"key", k}, {"corrected", o.corrected}, {"success", o.judgement.success},
+                             {"reason", o.judgement.reason}, {"plan_error", o.plan_error}}
+                  .dump()
+           << std::endl;
+    }
+  }
+  size_t size() const { return entries_.size(); }
+
+ private:
+  std::map<std::string, avoid::Outcome> entries_;
+  std::ofstream out_;
+};
+
 struct Tally {
   long n = 0, model = 0, none = 0, random = 0, oracle = 0;
   nlohmann::json json(bool with_model) const {
@@ -238,11 +293,55 @@ void progress(long done, long total, long avoided, double seconds) {
   std::fflush(stderr);
 }
 
+// The moment's frame, region labels and truth entity: rendered, or read from --frames DIR where an earlier run
+// wrote them (<case>-<seed>.png, lossless, and .json); written there when the directory is given.
+const avoid::Moment* moment_of(avoid::Episode& ep, render::OffscreenRenderer& renderer, const std::string& dir,
+                               avoid::Moment& stored) {
+  const std::string stem = dir.empty() ? "" : (fs::path(dir) / (ep.info().id + "-" + std::to_string(ep.seed()))).string();
+  if (!stem.empty() && fs::is_regular_file(stem + ".json") && fs::is_regular_file(stem + ".png")) {
+    try {
+      std::ifstream in(stem + ".json");
+      const nlohmann::json j = nlohmann::json::parse(in);
+      stored.frame = cv::imread(stem + ".png", cv::IMREAD_COLOR);
+      const auto labels = j.at("labels").get<std::vector<int>>();
+      if (!stored.frame.empty() && labels.size() == stored.labels.size()) {
+        for (size_t r = 0; r < labels.size(); ++r) stored.labels[r] = static_cast<std::int16_t>(labels[r]);
+        stored.truth_entity = j.at("truth_entity").get<int>();
+        return &stored;
+      }
+    } catch (const std::exception&) {
+      // unreadable: rendered again below
+    }
+  }
+  const avoid::Moment& m = ep.moment(&renderer);
+  if (!stem.empty()) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    cv::imwrite(stem + ".png", m.frame);
+    std::ofstream out(stem + ".json");
+    out << nlohmann::json{{"labels", std::vector<int>(m.labels.begin(), m.labels.end())}, {"truth_entity", m.truth_entity}}.dump()
+        << "\n";
+  }
+  return &m;
+}
+
 int run_avoid(const AvoidArgs& a) {
   if (a.episodes < 1 || a.episodes > 100000) return usage_error("--episodes must be in 1..100000");
   const long per_case = (a.episodes + 15) / 16;
   if (a.seed < 0 || a.seed + 2 * per_case + 1 > 0xffffffffLL) return usage_error("--seed + 2 x episodes/16 must stay within 0..4294967295");
   if (!a.stand_in.empty() && a.stand_in != "truth") return usage_error("--stand-in: only 'truth' is known");
+  long shard = 0, shards = 1;
+  if (!a.shard.empty()) {
+    char slash = 0;
+    std::istringstream in(a.shard);
+    if (!(in >> shard >> slash >> shards) || slash != '/' || shards < 1 || shard < 0 || shard >= shards || !in.eof())
+      return usage_error("--shard must be K/N with 0 <= K < N");
+  }
+  OutcomeCache cache;
+  {
+    std::string why;
+    if (!cache.open(a.cache, why)) return usage_error(why);
+  }
   const bool with_model = !a.baselines_only;
   Recommender recommender;
   std::string why;
@@ -264,32 +363,44 @@ int run_avoid(const AvoidArgs& a) {
   std::map<std::string, Tally> per_type, per_case_tally;
   long skipped = 0;
   const auto start = std::chrono::steady_clock::now();
-  progress(0, a.episodes, 0, 0);
+  progress(0, (a.episodes + shards - 1 - shard) / shards, 0, 0);
   for (long i = 0; i < a.episodes; ++i) {
+    if (i % shards != shard) continue;
     const cases::CaseInfo& info = cases_list[static_cast<size_t>(i % 16)];
     const long j = i / 16;
     const auto seed = static_cast<std::uint32_t>(a.seed + 2 * j + 1);
     nlohmann::json d = {{"episode", i}, {"case", info.id}, {"seed", seed}};
     try {
       avoid::Episode ep(info, seed);
-      const avoid::Moment& m = ep.moment(&renderer);
+      // The frame, its labels and the truth are needed for the recommendation (and the details' truth entity).
+      avoid::Moment stored;
+      const avoid::Moment* m = nullptr;
+      if (with_model || details) m = moment_of(ep, renderer, a.frames, stored);
       std::mt19937 rng(static_cast<std::uint32_t>(a.random_seed * 1000003 + i));
       const int random = static_cast<int>(rng() % static_cast<std::uint32_t>(corrections));
       const int oracle = avoid::oracle_correction(info.id);
       std::map<int, avoid::Outcome> outcomes;
+      auto name = [](int c) { return c < 0 ? std::string("none") : avoid::correction_names()[static_cast<size_t>(c)]; };
       auto outcome = [&](int c) -> const avoid::Outcome& {
         auto it = outcomes.find(c);
-        if (it == outcomes.end()) it = outcomes.emplace(c, ep.corrected(c)).first;
+        if (it == outcomes.end()) {
+          const std::string k = OutcomeCache::key(info.id, seed, name(c));
+          if (const avoid::Outcome* hit = cache.find(k)) {
+            it = outcomes.emplace(c, *hit).first;
+          } else {
+            it = outcomes.emplace(c, ep.corrected(c)).first;
+            cache.put(k, it->second);
+          }
+        }
         return it->second;
       };
-      auto name = [](int c) { return c < 0 ? std::string("none") : avoid::correction_names()[static_cast<size_t>(c)]; };
       const bool none_ok = outcome(-1).judgement.success, random_ok = outcome(random).judgement.success,
                  oracle_ok = outcome(oracle).judgement.success;
       bool model_ok = false;
       if (with_model) {
         const auto& rs = reminders[info.id];
         const std::string reminder = rs.empty() ? "" : rs[static_cast<size_t>(j) % rs.size()];
-        const Recommender::Answer ans = recommender.recommend(m, static_cast<int>(info.type), reminder);
+        const Recommender::Answer ans = recommender.recommend(*m, static_cast<int>(info.type), reminder);
         if (!ans.error.empty()) throw std::runtime_error("assess: " + ans.error);
         const avoid::Outcome& o = outcome(ans.correction);
         model_ok = o.judgement.success;
@@ -301,7 +412,7 @@ int run_avoid(const AvoidArgs& a) {
         d["result"] = o.judgement.reason;
         if (!o.plan_error.empty()) d["plan_error"] = o.plan_error;
       }
-      d["truth_entity"] = m.truth_entity < 0 ? "none" : avoid::entity_classes()[static_cast<size_t>(m.truth_entity)];
+      if (m) d["truth_entity"] = m->truth_entity < 0 ? "none" : avoid::entity_classes()[static_cast<size_t>(m->truth_entity)];
       d["none"] = {none_ok, outcome(-1).judgement.reason};
       d["random"] = {name(random), random_ok, outcome(random).judgement.reason};
       d["oracle"] = {name(oracle), oracle_ok, outcome(oracle).judgement.reason};
@@ -318,9 +429,9 @@ int run_avoid(const AvoidArgs& a) {
       ++skipped;
       d["skipped"] = e.what();
     }
-    if (details) details << d.dump() << "\n";
+    if (details) details << d.dump() << std::endl;
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    progress(i + 1, a.episodes, with_model ? all.model : all.oracle, s);
+    progress(all.n + skipped, (a.episodes + shards - 1 - shard) / shards, with_model ? all.model : all.oracle, s);
   }
   std::fprintf(stderr, "\n");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -337,7 +448,9 @@ int run_avoid(const AvoidArgs& a) {
   out["skipped"] = skipped;
   out["seeds"] = "case i mod 16 on seed " + std::to_string(a.seed) + " + 2*(i div 16) + 1 (a dataset's odd, test offsets)";
   out["recommender"] = with_model ? recommender.describe() : "none (--baselines-only)";
-  out["seconds_per_episode"] = a.episodes ? seconds / a.episodes : 0.0;
+  out["seconds_per_episode"] = all.n + skipped ? seconds / static_cast<double>(all.n + skipped) : 0.0;
+  if (!a.cache.empty()) out["cache"] = a.cache.front();
+  if (shards > 1) out["shard"] = a.shard;
   if (with_model) {
     nlohmann::json base_t = nlohmann::json::object(), base_c = nlohmann::json::object();
     for (const auto& [k, t] : per_type) base_t[k] = t.json(false);
@@ -380,6 +493,10 @@ void add_avoid(CLI::App& app, int& exit_code) {
   cmd->add_option("--generator", args->generator, "reminder generator script (default tools/reminders/generate.py)");
   cmd->add_flag("--allow-trunk-mismatch", args->allow_trunk_mismatch, "only warn when the trunk is not the model's");
   cmd->add_flag("--json", args->json, "print the result as JSON");
+  cmd->add_option("--cache", args->cache,
+                  "JSONL of (case, seed, correction) outcomes: read (every file given), appended to (the first)");
+  cmd->add_option("--frames", args->frames, "directory keeping each moment's frame and region labels between runs");
+  cmd->add_option("--shard", args->shard, "K/N: only episodes i with i mod N = K (run N processes, one cache each)");
   cmd->callback([args, &exit_code] { exit_code = run_avoid(*args); });
 }
 

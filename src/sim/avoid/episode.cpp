@@ -73,9 +73,10 @@ Outcome Episode::none(const FrameHook& hook, double frame_interval) {
   cases::RunOptions o = to_moment(hook, frame_interval);
   o.stop_at_moment = false;
   const cases::CaseResult r = ex.run(o);
+  if (!r.moment_found)
+    throw std::runtime_error(info_.id + " seed " + std::to_string(seed_) + ": no reminder moment");
   Outcome out;
   out.judgement = r.judgement;
-  if (!r.moment_found) out.plan_error = "no reminder moment";
   none_ = out;
   return out;
 }

@@ -49,6 +49,7 @@ class Episode {
   // Runs to the moment. With a renderer, also renders the frame and computes the truth and labels.
   // Throws std::runtime_error when the case finds no moment on this seed.
   const Moment& moment(render::OffscreenRenderer* renderer);
+  // Throw std::runtime_error when the case finds no moment on this seed.
   Outcome none(const FrameHook& hook = {}, double frame_interval = 1.0 / 15);
   // `correction` < 0 means none.
   Outcome corrected(int correction, const FrameHook& hook = {}, double frame_interval = 1.0 / 15);
