@@ -12,7 +12,7 @@
 // Benchmarks:
 //   Assess            Workspace::assess, the public path, with the kernel this CPU gets (kernel in context)
 //   Lstm/<kernel>     nn::run_lstm on the reminder's ids, avx2 and generic
-//   LstmOneWord/<kernel> the same on the first word only (no W_hh product: the element-wise cost per word)
+//   LstmWords/<kernel>/<n> the same on the first n = 1, 2 words (no W_hh product yet: see LstmWords)
 //   Attention/<kernel> both attention layers and the answer softmax
 //   Encode            Workspace::encode (the frame half: V and W_I V; per frame, not per reminder)
 //   StreamRead/<KiB>  reading a buffer of W_hh's size (and of everything the reminder path reads) with AVX2
@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -52,24 +53,50 @@ struct Setup {
 };
 Setup g;
 
-// Per-call latencies, preallocated so timing allocates nothing inside the loop.
+// This thread's CPU time: on a shared machine a call preempted half-way counts its wait in wall time but
+// not here, so the CPU-time median is the fairer figure when the load is high (both are reported).
+double thread_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
+
+// Per-call latencies (wall and thread CPU time), preallocated so timing allocates nothing inside the loop.
 class Latencies {
  public:
-  Latencies() { samples_.reserve(1 << 20); }
-  void add(Clock::duration d) {
-    if (samples_.size() < samples_.capacity()) samples_.push_back(std::chrono::duration<double, std::micro>(d).count());
+  Latencies() {
+    wall_.reserve(1 << 20);
+    cpu_.reserve(1 << 20);
+  }
+  void start() {
+    cpu0_ = thread_cpu_us();
+    t0_ = Clock::now();
+  }
+  void stop() {
+    const auto t1 = Clock::now();
+    const double c1 = thread_cpu_us();
+    if (wall_.size() < wall_.capacity()) {
+      wall_.push_back(std::chrono::duration<double, std::micro>(t1 - t0_).count());
+      cpu_.push_back(c1 - cpu0_);
+    }
   }
   void report(benchmark::State& state) {
-    if (samples_.empty()) return;
-    std::sort(samples_.begin(), samples_.end());
-    auto q = [&](double p) { return samples_[static_cast<std::size_t>(p * static_cast<double>(samples_.size() - 1))]; };
-    state.counters["median_us"] = q(0.5);
-    state.counters["p10_us"] = q(0.1);
-    state.counters["p90_us"] = q(0.9);
+    if (wall_.empty()) return;
+    std::sort(wall_.begin(), wall_.end());
+    std::sort(cpu_.begin(), cpu_.end());
+    auto q = [](const std::vector<double>& v, double p) {
+      return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
+    };
+    state.counters["median_us"] = q(wall_, 0.5);
+    state.counters["p10_us"] = q(wall_, 0.1);
+    state.counters["p90_us"] = q(wall_, 0.9);
+    state.counters["cpu_median_us"] = q(cpu_, 0.5);
   }
 
  private:
-  std::vector<double> samples_;
+  std::vector<double> wall_, cpu_;
+  Clock::time_point t0_;
+  double cpu0_ = 0;
 };
 
 // ---- cost model of one reminder ----------------------------------------------------------------------------
@@ -81,18 +108,28 @@ struct Cost {
   double recurrent_bytes = 0;  // the W_hh part of weight_bytes
 };
 
+// W_hh passes per reminder: one per word after the first, one fewer with the first-word table (the second
+// word's W_hh h_1 comes from it).
+int recurrent_passes(int tokens) {
+  const bool table = g.model->impl().weights.first_word.size() > 0;
+  return std::max(0, tokens - (table ? 2 : 1));
+}
+
 Cost reminder_cost(const h2rat::ModelDims& m, int tokens) {
   const double d = m.hidden_dim, k = m.attention_dim, T = tokens, R = h2rat::kNumRegions;
+  const double passes = recurrent_passes(tokens);
+  const double steps = g.model->impl().weights.first_word.size() > 0 ? T - 1 : T;  // element-wise steps
   Cost c;
-  c.flops += (T - 1) * 2 * 4 * d * d + T * 4 * d * 4;   // W_hh h per word after the first, gates and c, h
-  c.transcendentals += T * 5 * d;                       // 3 sigmoids, 2 tanh per unit and word
+  c.flops += passes * 2 * 4 * d * d + steps * 4 * d * 4;  // W_hh h, gates and c, h
+  c.transcendentals += steps * 5 * d;                     // 3 sigmoids, 2 tanh per unit and step
   for (int l = 0; l < 2; ++l) {
     c.flops += 2 * k * d + R * k * 3 + 2 * R * d + 4 * R;  // W_Q u, tanh + dot per region, V p, softmax
     c.transcendentals += R * k + R;
   }
   c.flops += 2 * 4 * d;
-  c.recurrent_bytes = (T - 1) * 4 * d * d * 4;
-  c.weight_bytes = c.recurrent_bytes + T * 4 * d * 8 /* P columns, double */ + 2 * (k * d + 2 * k) * 4 + 4 * d * 4;
+  c.recurrent_bytes = passes * 4 * d * d * 4;
+  c.weight_bytes = c.recurrent_bytes + (T - 1) * 4 * d * 8 /* P columns, double */ + 6 * d * 8 /* first word */ +
+                   2 * (k * d + 2 * k) * 4 + 4 * d * 4;
   c.frame_bytes = (d * R + 2 * k * R) * 4;
   return c;
 }
@@ -113,9 +150,9 @@ void Assess(benchmark::State& state) {
   h2rat::Assessment a;
   Latencies lat;
   for (auto _ : state) {
-    const auto t0 = Clock::now();
+    lat.start();
     const h2rat::Status s = g.workspace->assess(*g.frame, g.reminder, a);
-    lat.add(Clock::now() - t0);
+    lat.stop();
     if (!s) state.SkipWithError(s.message());
     benchmark::DoNotOptimize(a.probabilities.data());
   }
@@ -131,17 +168,18 @@ h2rat::nn::Weights weights_with(h2rat::nn::Kernel kernel) {
   return w;
 }
 
-// The LSTM on the first word only: no W_hh h (h = 0), so this is the element-wise cost of one word (and the
-// table lookup); Lstm minus tokens x this is the time of the W_hh products alone.
-void LstmOneWord(benchmark::State& state, h2rat::nn::Kernel kernel) {
+// The LSTM on the first `words` words only. With the first-word table, one word is a table lookup and two
+// add one element-wise step (the second word's W_hh h_1 is in the table); without it, one word is one
+// element-wise step. From these the script splits Lstm into W_hh products and element-wise work.
+void LstmWords(benchmark::State& state, h2rat::nn::Kernel kernel, int words) {
   const h2rat::nn::Weights w = weights_with(kernel);
   h2rat::nn::Scratch s;
   s.resize(w.dims);
   Latencies lat;
   for (auto _ : state) {
-    const auto t0 = Clock::now();
-    h2rat::nn::run_lstm(w, g.ids.data(), 1, s);
-    lat.add(Clock::now() - t0);
+    lat.start();
+    h2rat::nn::run_lstm(w, g.ids.data(), std::min(words, static_cast<int>(g.ids.size())), s);
+    lat.stop();
     benchmark::DoNotOptimize(s.u.data());
   }
   lat.report(state);
@@ -153,13 +191,14 @@ void Lstm(benchmark::State& state, h2rat::nn::Kernel kernel) {
   s.resize(w.dims);
   Latencies lat;
   for (auto _ : state) {
-    const auto t0 = Clock::now();
+    lat.start();
     h2rat::nn::run_lstm(w, g.ids.data(), static_cast<int>(g.ids.size()), s);
-    lat.add(Clock::now() - t0);
+    lat.stop();
     benchmark::DoNotOptimize(s.u.data());
   }
   lat.report(state);
   const Cost c = reminder_cost(w.dims, static_cast<int>(g.ids.size()));
+  state.counters["recurrent_passes"] = recurrent_passes(static_cast<int>(g.ids.size()));
   const double seconds = state.counters["median_us"] * 1e-6;
   state.counters["recurrent_bytes"] = c.recurrent_bytes;
   if (seconds > 0) state.counters["recurrent_GB_per_s"] = c.recurrent_bytes / seconds * 1e-9;
@@ -176,12 +215,12 @@ void Attention(benchmark::State& state, h2rat::nn::Kernel kernel) {
   const h2rat::nn::FrameFeatures& f = g.frame->data().features;
   Latencies lat;
   for (auto _ : state) {
-    const auto t0 = Clock::now();
+    lat.start();
     s.u = R;
     h2rat::nn::attend(w, f, 0, 0, p1.data(), s);
     h2rat::nn::attend(w, f, 1, 0, p2.data(), s);
     h2rat::nn::answer(w, s, probabilities.data());
-    lat.add(Clock::now() - t0);
+    lat.stop();
     benchmark::DoNotOptimize(probabilities.data());
   }
   lat.report(state);
@@ -191,9 +230,9 @@ void Encode(benchmark::State& state) {
   h2rat::EncodedFrame frame(g.model);
   Latencies lat;
   for (auto _ : state) {
-    const auto t0 = Clock::now();
+    lat.start();
     const h2rat::Status s = g.workspace->encode(g.features.data(), g.features.size(), frame);
-    lat.add(Clock::now() - t0);
+    lat.stop();
     if (!s) state.SkipWithError(s.message());
   }
   lat.report(state);
@@ -312,6 +351,8 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("flops_per_reminder", std::to_string(cost.flops));
   benchmark::AddCustomContext("weight_bytes_per_reminder", std::to_string(cost.weight_bytes));
   benchmark::AddCustomContext("recurrent_weight_bytes", std::to_string(4.0 * 4 * d.hidden_dim * d.hidden_dim));
+  benchmark::AddCustomContext("recurrent_passes", std::to_string(recurrent_passes(a.token_count)));
+  benchmark::AddCustomContext("first_word_table", g.model->impl().weights.first_word.size() > 0 ? "yes" : "no");
 
   using h2rat::nn::Kernel;
   benchmark::RegisterBenchmark("Assess", Assess)->MinTime(1.0);
@@ -319,8 +360,9 @@ int main(int argc, char** argv) {
     if (k == Kernel::avx2 && h2rat::nn::cpu_kernel() != Kernel::avx2) continue;
     benchmark::RegisterBenchmark((std::string("Lstm/") + h2rat::nn::kernel_name(k)).c_str(),
                                  [k](benchmark::State& s) { Lstm(s, k); })->MinTime(0.5);
-    benchmark::RegisterBenchmark((std::string("LstmOneWord/") + h2rat::nn::kernel_name(k)).c_str(),
-                                 [k](benchmark::State& s) { LstmOneWord(s, k); })->MinTime(0.3);
+    for (int words : {1, 2})
+      benchmark::RegisterBenchmark((std::string("LstmWords/") + h2rat::nn::kernel_name(k) + "/" + std::to_string(words)).c_str(),
+                                   [k, words](benchmark::State& s) { LstmWords(s, k, words); })->MinTime(0.3);
     benchmark::RegisterBenchmark((std::string("Attention/") + h2rat::nn::kernel_name(k)).c_str(),
                                  [k](benchmark::State& s) { Attention(s, k); })->MinTime(0.5);
   }

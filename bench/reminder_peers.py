@@ -99,14 +99,17 @@ def make_features(seed: int = 7) -> np.ndarray:
 def time_calls(fn, calls: int, warmup: int) -> dict:
     for _ in range(warmup):
         fn()
-    samples = []
+    samples, cpu = [], []
     for _ in range(calls):
+        c0 = time.thread_time_ns()
         t0 = time.perf_counter_ns()
         fn()
         samples.append((time.perf_counter_ns() - t0) / 1000.0)
+        cpu.append((time.thread_time_ns() - c0) / 1000.0)
     samples.sort()
     q = lambda p: samples[int(p * (len(samples) - 1))]  # noqa: E731
-    return {"median_us": statistics.median(samples), "p10_us": q(0.1), "p90_us": q(0.9), "calls": calls}
+    return {"median_us": statistics.median(samples), "p10_us": q(0.1), "p90_us": q(0.9),
+            "cpu_median_us": statistics.median(cpu), "calls": calls}
 
 
 class ReminderPath(torch.nn.Module):
@@ -249,6 +252,7 @@ def main() -> int:
         entry = {
             "name": name, "path": path, "dims": ctx["dims"], "tokens": int(ctx["tokens"]), "kernel": ctx["kernel"],
             "ours": {"median_us": assess["median_us"], "p10_us": assess["p10_us"], "p90_us": assess["p90_us"],
+                     "cpu_median_us": assess["cpu_median_us"],
                      "lstm_median_us": b.get(f"Lstm/{ctx['kernel']}", {}).get("median_us"),
                      "attention_median_us": b.get(f"Attention/{ctx['kernel']}", {}).get("median_us"),
                      "lstm_generic_median_us": b.get("Lstm/generic", {}).get("median_us"),
@@ -259,6 +263,9 @@ def main() -> int:
             "ratio_eager_over_ours": engines[best_eager]["median_us"] / assess["median_us"],
             "ratio_eager_module_over_ours": engines["eager_module"]["median_us"] / assess["median_us"],
             "ratio_torchscript_over_ours": engines["torchscript"]["median_us"] / assess["median_us"],
+            "cpu_ratio_eager_over_ours": min(engines[e]["cpu_median_us"] for e in ("eager", "eager_module")) /
+                                         assess["cpu_median_us"],
+            "cpu_ratio_torchscript_over_ours": engines["torchscript"]["cpu_median_us"] / assess["cpu_median_us"],
             "max_probability_difference": max(abs(a - c) for e in engines.values()
                                                for a, c in zip(e["probabilities"], our_p)),
             "flops_per_reminder": float(ctx["flops_per_reminder"]),
@@ -268,14 +275,22 @@ def main() -> int:
             "stream_read_GB_per_s_at_recurrent_size": stream_w["bytes_per_second"] / 1e9 if stream_w else None,
             "stream_read": {k: v["bytes_per_second"] / 1e9 for k, v in stream.items()},
         }
-        one_word = b.get(f"LstmOneWord/{ctx['kernel']}", {}).get("median_us")
+        kern = ctx["kernel"]
+        one = b.get(f"LstmWords/{kern}/1", {}).get("median_us")
+        two = b.get(f"LstmWords/{kern}/2", {}).get("median_us")
         lstm_us = entry["ours"]["lstm_median_us"]
-        if one_word and lstm_us and entry["tokens"] > 1:
-            # The W_hh products alone: the LSTM minus the per-word element-wise work.
-            products_us = lstm_us - entry["tokens"] * one_word
-            entry["ours"]["lstm_one_word_median_us"] = one_word
+        passes = int(ctx["recurrent_passes"])
+        if one and two and lstm_us and passes > 0:
+            # Split the LSTM into W_hh products and element-wise steps (see reminder_bench's LstmWords).
+            table = ctx.get("first_word_table") == "yes"
+            step_us = (two - one) if table else one
+            steps = entry["tokens"] - 1 if table else entry["tokens"]
+            products_us = lstm_us - (one if table else 0) - steps * step_us
+            entry["ours"]["lstm_step_us"] = step_us
+            entry["ours"]["lstm_elementwise_us"] = steps * step_us
             entry["ours"]["lstm_products_us"] = products_us
-            traffic = entry["recurrent_weight_bytes"] * (entry["tokens"] - 1)
+            entry["recurrent_passes"] = passes
+            traffic = entry["recurrent_weight_bytes"] * passes
             entry["lstm_products_GB_per_s"] = traffic / (products_us * 1e-6) / 1e9
             if entry["stream_read_GB_per_s_at_recurrent_size"]:
                 bw = entry["stream_read_GB_per_s_at_recurrent_size"]
@@ -293,25 +308,32 @@ def main() -> int:
     print(f"PyTorch {torch.__version__} on {', '.join(os.path.basename(l) for l in blas['libraries'])} "
           f"(sgemm 512^3 one thread: {blas['sgemm_512_gflops_1thread']:.0f} GFLOP/s); reminder: "
           f"\"{args.reminder}\"\n")
-    print("| model | tokens | ours µs (p10-p90) | PyTorch eager (module) µs | PyTorch eager µs | TorchScript µs | "
-          "eager / ours | TorchScript / ours | max \\|Δp\\| |")
+    print("Wall: per-call median of wall time; CPU: per-call median of the calling thread's CPU time (a call "
+          "preempted by another process counts its wait in wall time only).\n")
+    print("| model | tokens | ours µs wall (p10-p90) / CPU | PyTorch eager (module) µs wall / CPU | "
+          "PyTorch eager µs wall / CPU | TorchScript µs wall / CPU | eager / ours wall, CPU | "
+          "TorchScript / ours wall, CPU | max \\|Δp\\| |")
     print("|---|---|---|---|---|---|---|---|---|")
     for m in report["models"]:
         o, e = m["ours"], m["pytorch"]
-        print(f"| {m['name']} | {m['tokens']} | {o['median_us']:.1f} ({o['p10_us']:.1f}-{o['p90_us']:.1f}) | "
-              f"{e['eager_module']['median_us']:.0f} | {e['eager']['median_us']:.0f} | "
-              f"{e['torchscript']['median_us']:.0f} | {m['ratio_eager_over_ours']:.1f}x | "
-              f"{m['ratio_torchscript_over_ours']:.1f}x | {m['max_probability_difference']:.1e} |")
+        print(f"| {m['name']} | {m['tokens']} | {o['median_us']:.1f} ({o['p10_us']:.1f}-{o['p90_us']:.1f}) / "
+              f"{o['cpu_median_us']:.1f} | {e['eager_module']['median_us']:.0f} / {e['eager_module']['cpu_median_us']:.0f} | "
+              f"{e['eager']['median_us']:.0f} / {e['eager']['cpu_median_us']:.0f} | "
+              f"{e['torchscript']['median_us']:.0f} / {e['torchscript']['cpu_median_us']:.0f} | "
+              f"{m['ratio_eager_over_ours']:.1f}x, {m['cpu_ratio_eager_over_ours']:.1f}x | "
+              f"{m['ratio_torchscript_over_ours']:.1f}x, {m['cpu_ratio_torchscript_over_ours']:.1f}x | "
+              f"{m['max_probability_difference']:.1e} |")
     print("\n| model | kernel | LSTM µs (W_hh products / element-wise) | attention+answer µs | MFLOP/reminder | "
-          "weight MB/reminder | W_hh MiB | W_hh products GB/s | stream read GB/s, W_hh-size buffer | "
+          "weight MB/reminder | W_hh MiB x passes | W_hh products GB/s | stream read GB/s, W_hh-size buffer | "
           "W_hh traffic at that bandwidth µs | assess / that floor |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for m in report["models"]:
         o = m["ours"]
         print(f"| {m['name']} | {m['kernel']} | {o['lstm_median_us']:.1f} ({o.get('lstm_products_us', 0):.1f} / "
-              f"{m['tokens'] * o.get('lstm_one_word_median_us', 0):.1f}) | {o['attention_median_us']:.1f} | "
+              f"{o.get('lstm_elementwise_us', 0):.1f}) | {o['attention_median_us']:.1f} | "
               f"{m['flops_per_reminder'] / 1e6:.2f} | {m['weight_bytes_per_reminder'] / 1e6:.2f} | "
-              f"{m['recurrent_weight_bytes'] / 2**20:.2f} | {m.get('lstm_products_GB_per_s', 0):.1f} | "
+              f"{m['recurrent_weight_bytes'] / 2**20:.2f} x {m.get('recurrent_passes', 0)} | "
+              f"{m.get('lstm_products_GB_per_s', 0):.1f} | "
               f"{m['stream_read_GB_per_s_at_recurrent_size'] or 0:.1f} | {m.get('bandwidth_floor_us', 0):.0f} | "
               f"{m.get('assess_over_floor', 0):.2f} |")
     return 0
