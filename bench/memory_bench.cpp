@@ -207,7 +207,8 @@ int main(int argc, char** argv) {
   report["workspaces"] = workspaces;
   report["per_workspace_kib"] = (rss_ws1 - rss_ws0) * 1024.0 / workspaces;
   report["per_encoded_frame_kib"] = (rss_frames - rss_ws1) * 1024.0 / workspaces;
-  report["encoded_frame_payload_kib"] = (d.hidden_dim + 2.0 * d.attention_dim) * h2rat::kNumRegions * 4 / 1024.0;
+  // V, W_I V and e^(2 W_I V) for both layers (src/nn/network.h FrameFeatures).
+  report["encoded_frame_payload_kib"] = (d.hidden_dim + 4.0 * d.attention_dim) * h2rat::kNumRegions * 4 / 1024.0;
 
   // ---- 3. a Monitor under a frame stream -------------------------------------------------------------------
   if (!skip_monitor) {
