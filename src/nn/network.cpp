@@ -230,10 +230,20 @@ void attend(const Weights& w, const FrameFeatures& frame, int layer, int border,
   } else {
     s.q.noalias() = a.reminder * s.u;
     s.q += a.reminder_bias;
-    // Column by column, so Eigen vectorises the tanh (through a colwise-broadcast expression it falls back
-    // to one scalar call per element) and fuses it into the dot.
-    for (Eigen::Index j = 0; j < kNumRegions; ++j)
-      s.scores[j] = a.score.dot((projected.col(j) + s.q).array().tanh().matrix()) + a.score_bias;
+    // Column by column, so Eigen vectorises the element-wise work (through a colwise-broadcast expression it
+    // falls back to one scalar call per element) and fuses it into the dot. The exponential form as in the
+    // AVX2 kernel where it is exact, else a full tanh.
+    if (frame.exp_exact[layer] && s.q.cwiseAbs().maxCoeff() <= kExpFormLimit) {
+      s.exp_q = (2.f * s.q.array()).exp().matrix();
+      const Matrix& e = frame.projected_exp[layer];
+      for (Eigen::Index j = 0; j < kNumRegions; ++j) {
+        const auto x = e.col(j).array() * s.exp_q.array();
+        s.scores[j] = a.score.dot(((x - 1.f) / (x + 1.f)).matrix()) + a.score_bias;
+      }
+    } else {
+      for (Eigen::Index j = 0; j < kNumRegions; ++j)
+        s.scores[j] = a.score.dot((projected.col(j) + s.q).array().tanh().matrix()) + a.score_bias;
+    }
   }
   Eigen::Map<Vector> p(attention, kNumRegions);
   p = s.scores;
