@@ -235,6 +235,10 @@ class OutcomeCache {
       while (std::getline(in, line)) {
         try {
           const nlohmann::json j = nlohmann::json::parse(line);
+          if (j.contains("answer")) {
+            answers_[j.at("key").get<std::string>()] = j.at("answer");
+            continue;
+          }
           avoid::Outcome o;
           o.corrected = j.at("corrected").get<bool>();
           o.judgement.success = j.at("success").get<bool>();
@@ -269,9 +273,19 @@ class OutcomeCache {
     }
   }
   size_t size() const { return entries_.size(); }
+  // A recommender's answers (keyed by recommender, model and table files, case, seed, reminder).
+  const nlohmann::json* find_answer(const std::string& k) const {
+    const auto it = answers_.find(k);
+    return it == answers_.end() ? nullptr : &it->second;
+  }
+  void put_answer(const std::string& k, const nlohmann::json& answer) {
+    answers_[k] = answer;
+    if (out_) out_ << nlohmann::json{{"key", k}, {"answer", answer}}.dump() << std::endl;
+  }
 
  private:
   std::map<std::string, avoid::Outcome> entries_;
+  std::map<std::string, nlohmann::json> answers_;
   std::ofstream out_;
 };
 
@@ -400,8 +414,23 @@ int run_avoid(const AvoidArgs& a) {
       if (with_model) {
         const auto& rs = reminders[info.id];
         const std::string reminder = rs.empty() ? "" : rs[static_cast<size_t>(j) % rs.size()];
-        const Recommender::Answer ans = recommender.recommend(*m, static_cast<int>(info.type), reminder);
-        if (!ans.error.empty()) throw std::runtime_error("assess: " + ans.error);
+        // The model's answer is kept in the cache too, so that shards' runs can be summed up by one more run.
+        std::error_code ec;
+        const std::string answer_key = std::string(kExecutorVersion) + "|answer|" + recommender.describe() + "|" + a.model +
+                                       "|" + std::to_string(a.model.empty() ? 0 : fs::file_size(a.model, ec)) + "|" +
+                                       a.table + "|" + info.id + "|" + std::to_string(seed) + "|" + reminder;
+        Recommender::Answer ans;
+        if (const nlohmann::json* hit = cache.find_answer(answer_key)) {
+          ans.type = hit->at("type").get<int>();
+          ans.entity = hit->at("entity").get<int>();
+          ans.correction = hit->at("correction").get<int>();
+          ans.probability = hit->at("probability").get<float>();
+        } else {
+          ans = recommender.recommend(*m, static_cast<int>(info.type), reminder);
+          if (!ans.error.empty()) throw std::runtime_error("assess: " + ans.error);
+          cache.put_answer(answer_key, {{"type", ans.type}, {"entity", ans.entity}, {"correction", ans.correction},
+                                        {"probability", ans.probability}});
+        }
         const avoid::Outcome& o = outcome(ans.correction);
         model_ok = o.judgement.success;
         d["reminder"] = reminder;
