@@ -139,6 +139,14 @@ int RobotDescription::joint_index(const std::string& name) const {
   return -1;
 }
 
-std::string default_jaco_urdf_path() { return std::string(H2RAT_SIM_ASSETS) + "/jaco2/j2n6s300.urdf"; }
+std::string sim_assets_dir() {
+#ifdef H2RAT_SIM_ASSETS_INSTALLED
+  std::error_code ec;
+  if (!std::filesystem::is_directory(H2RAT_SIM_ASSETS, ec)) return H2RAT_SIM_ASSETS_INSTALLED;
+#endif
+  return H2RAT_SIM_ASSETS;
+}
+
+std::string default_jaco_urdf_path() { return sim_assets_dir() + "/jaco2/j2n6s300.urdf"; }
 
 }  // namespace h2rat::sim

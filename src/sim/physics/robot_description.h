@@ -55,7 +55,12 @@ struct RobotDescription {
   int joint_index(const std::string& name) const;  // -1 if absent
 };
 
-// The project's JACO2 description (src/sim/assets/jaco2/j2n6s300.urdf).
+// The simulator's assets (JACO2 URDF and meshes, scene meshes): the source tree's src/sim/assets where it
+// exists (a build on its own machine), else the installed copy, <prefix>/share/h2rat/sim (a package
+// installed on another machine; H2RAT_SIM_ASSETS_INSTALLED comes from cmake/H2ratInstall.cmake).
+std::string sim_assets_dir();
+
+// The project's JACO2 description (<sim_assets_dir()>/jaco2/j2n6s300.urdf).
 std::string default_jaco_urdf_path();
 
 }  // namespace h2rat::sim

@@ -6,6 +6,7 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include "sim/physics/robot_description.h"
 #include "sim/scene/scene_parts.h"
 
 namespace h2rat::sim::scene {
@@ -40,7 +41,7 @@ SceneLayout make_scene(Scenario scenario, std::uint32_t seed) {
   return scenario == Scenario::kitchen ? make_kitchen(seed) : make_factory(seed);
 }
 
-std::string scene_mesh(const std::string& file_name) { return std::string(H2RAT_SIM_ASSETS) + "/scene/" + file_name; }
+std::string scene_mesh(const std::string& file_name) { return sim_assets_dir() + "/scene/" + file_name; }
 
 namespace {
 
