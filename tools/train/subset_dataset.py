@@ -17,7 +17,7 @@ for the whole dataset. `h2rat_sim generate` writes its index seed-major (every c
 so any prefix of it is balanced over the cases.
 
 DST gets (docs/dataset-format.md): index.jsonl (the chosen samples' lines, unchanged), frames/ and truth/ as
-symbolic links to SRC's, reminders.tsv copied when SRC has one, and with --cached the cache's first rows as
+symbolic links to SRC's, reminders.tsv copied and pairs.tsv cut to the chosen samples when SRC has them, and with --cached the cache's first rows as
 DST/features/<tag>.{f16,frames.tsv,json} (json with "frames" = rows and "complete" = true, plus
 "subset_of": SRC). Nothing in SRC is modified.
 """
@@ -68,6 +68,17 @@ def link(src, dst, name):
     target = os.path.abspath(os.path.join(src, name))
     if os.path.exists(target) and not os.path.exists(os.path.join(dst, name)):
         os.symlink(target, os.path.join(dst, name))
+
+
+def copy_pairs(src, dst, ids):
+    """The chosen samples' lines of SRC/pairs.tsv, so that DST is scored on the same pairs."""
+    path = os.path.join(src, "pairs.tsv")
+    if not os.path.exists(path):
+        return
+    with open(path, encoding="utf-8") as fin, open(os.path.join(dst, "pairs.tsv"), "w", encoding="utf-8") as fout:
+        for number, line in enumerate(fin):
+            if number == 0 or line.split("\t", 1)[0] in ids:
+                fout.write(line)
 
 
 def copy_cache(src, dst, tag, frames):
@@ -124,6 +135,7 @@ def main():
         link(a.src, a.dst, name)
     if os.path.exists(os.path.join(a.src, "reminders.tsv")):
         shutil.copy(os.path.join(a.src, "reminders.tsv"), a.dst)
+    copy_pairs(a.src, a.dst, {json.loads(l)["id"] for l in chosen})
     if a.cached:
         copy_cache(a.src, a.dst, a.cached, frames)
     splits = Counter(json.loads(l)["split"] for l in chosen)

@@ -1,0 +1,87 @@
+#!/usr/bin/python3
+"""Picks the shipped model's regression cases (tests/model): per type and scenario, the first TEST-split
+samples that the model, in PyTorch on the dataset's cached features, answers with the right type and with its
+layer-2 attention peak inside the human region H (truth >= 0.5 x max) for both of the sample's reminders.
+Copies their frames and writes the TSV the C++ test reads.
+
+    /usr/bin/python3 tools/train/make_regression_cases.py DIR --model models/h2rat-jaco.safetensors \\
+        --out tests/model [--per-group 1]
+
+OUT/regression_cases.tsv: header `frame case type reminder human_regions`, one line per reminder,
+human_regions = the regions of H as comma-separated indices (row * 14 + col). OUT/frames/<sample id>.png.
+"""
+import argparse
+import os
+import shutil
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import torch  # noqa: E402
+
+import dataset  # noqa: E402
+from h2rat_py import model as h2m  # noqa: E402
+from h2rat_py import text  # noqa: E402
+
+
+def answer(net, info, features, reminder):
+    vocab = {w: i for i, w in enumerate(info["vocabulary"])}
+    toks = text.tokenize(reminder)
+    if not toks:
+        return None
+    ids = torch.tensor([text.encode(toks, vocab)])
+    out = net(ids, torch.tensor([len(toks)]), torch.from_numpy(features[None].astype(np.float32)), info["border"])
+    return int(out["probabilities"][0].argmax()), out["attention"][1][0].numpy(), float(out["probabilities"][0].max())
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("directory")
+    ap.add_argument("--model", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--per-group", type=int, default=1, help="samples per (type, scenario)")
+    ap.add_argument("--features", help="feature cache tag (default: the only one)")
+    ap.add_argument("--min-probability", type=float, default=0.9, help="only confident answers (stable across backends)")
+    a = ap.parse_args()
+    net, info = h2m.load_model(a.model)
+    net.eval()
+    samples = [s for s in dataset.load_index(a.directory) if s.split == "test"]
+    pairs = dataset.load_or_make_pairs(a.directory, samples)
+    by_sample = {}
+    for sid, _, reminder in pairs:
+        by_sample.setdefault(sid, []).append(reminder)
+    cache = dataset.FeatureCache.open(a.directory, a.features)
+    chosen, count = [], {}
+    with torch.no_grad():
+        for s in samples:
+            group = (s.type_index, s.scenario)
+            if count.get(group, 0) >= a.per_group or s.id not in by_sample:
+                continue
+            truth = np.asarray(dataset.load_truth(a.directory, s)["attention"], np.float64)
+            human = np.flatnonzero(truth >= 0.5 * truth.max())
+            feats = np.asarray(cache.rows[cache.row_of[s.frame]])
+            rows, ok = [], True
+            for reminder in by_sample[s.id]:
+                r = answer(net, info, feats, reminder)
+                ok = ok and r is not None and r[0] == s.type_index and int(np.argmax(r[1])) in set(human) \
+                    and r[2] >= a.min_probability
+                rows.append(reminder)
+            if ok:
+                chosen.append((s, rows, human))
+                count[group] = count.get(group, 0) + 1
+    os.makedirs(os.path.join(a.out, "frames"), exist_ok=True)
+    with open(os.path.join(a.out, "regression_cases.tsv"), "w", encoding="utf-8") as f:
+        f.write("frame\tcase\ttype\treminder\thuman_regions\n")
+        for s, rows, human in chosen:
+            name = s.id + os.path.splitext(s.frame)[1]
+            shutil.copyfile(os.path.join(a.directory, s.frame), os.path.join(a.out, "frames", name))
+            for reminder in rows:
+                f.write(f"{name}\t{s.case}\t{h2m.CLASSES[s.type_index]}\t{reminder}\t{','.join(map(str, human))}\n")
+    print(f"make_regression_cases: {len(chosen)} samples ({sum(len(r) for _, r, _ in chosen)} reminders) -> {a.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
