@@ -7,6 +7,12 @@ TABLE.json is what `h2rat_sim correction-table` writes: {"entities", "correction
 only those three fields go into the model's `h2rat.correction_table` metadata (the counts and the source stay
 in the JSON). The tensors are copied unchanged (same dtype), every other metadata key is kept; an existing
 table is replaced. The output must differ from the input unless --in-place is given.
+
+    /usr/bin/python3 tools/train/correction_table.py --resmooth TABLE.json --alpha A --table-out TABLE2.json
+
+recomputes the probabilities from the table's counts with pseudo-count alpha per cell (the rule of
+`h2rat_sim correction-table --alpha`, see resmooth()) without simulating again; --alpha with a model
+re-smooths before embedding.
 """
 from __future__ import annotations
 
@@ -43,18 +49,71 @@ def load_table(path: str) -> dict:
     return table
 
 
+def resmooth(full: dict, alpha: float) -> dict:
+    """The smoothing of apps/h2rat_sim/correction_table_command.cpp, from full["counts"][type][entity][c]: each
+    (type, entity) row gets alpha * C pseudo-counts spread as the type's Laplace-smoothed correction
+    frequencies, so an unseen row backs off to what the type usually needs."""
+    if not alpha > 0:
+        raise ValueError("--alpha must be positive")
+    counts = full.get("counts")
+    if counts is None:
+        raise ValueError("the table has no counts to re-smooth")
+    C = len(full["corrections"])
+    probabilities = []
+    for rows in counts:
+        prior = [alpha + sum(row[c] for row in rows) for c in range(C)]
+        prior_sum = alpha * C + sum(sum(row) for row in rows)
+        mass = alpha * C
+        probabilities.append([[(row[c] + mass * prior[c] / prior_sum) / (sum(row) + mass) for c in range(C)]
+                              for row in rows])
+    out = dict(full)
+    out["probabilities"] = probabilities
+    source = dict(full.get("source", {}))
+    source["resmoothed"] = f"tools/train/correction_table.py --resmooth --alpha {alpha}"
+    out["source"] = source
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("model", help="model file (h2rat safetensors)")
-    ap.add_argument("table", help="correction table JSON (h2rat_sim correction-table --out)")
-    ap.add_argument("--out", required=True, help="the copy with the table embedded")
+    ap.add_argument("model", nargs="?", help="model file (h2rat safetensors)")
+    ap.add_argument("table", nargs="?", help="correction table JSON (h2rat_sim correction-table --out)")
+    ap.add_argument("--out", help="the copy with the table embedded")
     ap.add_argument("--in-place", action="store_true", help="allow --out to be the input model")
+    ap.add_argument("--alpha", type=float, help="re-smooth the probabilities from the table's counts first")
+    ap.add_argument("--resmooth", metavar="TABLE", help="only re-smooth TABLE (with --alpha, --table-out)")
+    ap.add_argument("--table-out", help="where --resmooth writes the table")
     a = ap.parse_args(argv)
+    if a.resmooth:
+        if a.alpha is None or not a.table_out:
+            print("correction_table.py: --resmooth needs --alpha and --table-out", file=sys.stderr)
+            return 2
+        try:
+            with open(a.resmooth, encoding="utf-8") as f:
+                full = resmooth(json.load(f), a.alpha)
+            h2m.check_correction_table({k: full[k] for k in ("entities", "corrections", "probabilities")})
+        except (OSError, ValueError, KeyError, json.JSONDecodeError) as e:
+            print(f"correction_table.py: {e}", file=sys.stderr)
+            return 1
+        with open(a.table_out, "w", encoding="utf-8") as f:
+            json.dump(full, f, indent=1)
+            f.write("\n")
+        print(json.dumps({"table_out": a.table_out, "alpha": a.alpha}))
+        return 0
+    if not a.model or not a.table or not a.out:
+        print("correction_table.py: give MODEL TABLE --out MODEL2 (or --resmooth)", file=sys.stderr)
+        return 2
     if os.path.abspath(a.out) == os.path.abspath(a.model) and not a.in_place:
         print("correction_table.py: --out is the input model; pass --in-place to overwrite it", file=sys.stderr)
         return 2
     try:
-        table = load_table(a.table)
+        if a.alpha is not None:
+            with open(a.table, encoding="utf-8") as f:
+                full = resmooth(json.load(f), a.alpha)
+            table = {k: full[k] for k in ("entities", "corrections", "probabilities")}
+            h2m.check_correction_table(table)
+        else:
+            table = load_table(a.table)
         tensors, metadata = h2m.read_safetensors(a.model)
         if "h2rat.format_version" not in metadata:
             raise ValueError(f"{a.model}: not an h2rat model (no h2rat.format_version)")
