@@ -70,16 +70,16 @@ def load_average() -> float:
 
 
 def blas_check() -> dict:
-    """Which BLAS this torch process mapped, and what a 512^3 sgemm runs at on one thread."""
+    """Which BLAS this torch process mapped, and what a 512^3 sgemm runs at on one thread (per CPU-second)."""
     torch.set_num_threads(1)
     with open("/proc/self/maps") as f:
         libs = sorted({line.split()[-1] for line in f if "blas" in line.lower() and "/" in line})
     a, b = torch.randn(512, 512), torch.randn(512, 512)
     a @ b
-    t0 = time.perf_counter()
+    t0 = time.thread_time()  # CPU time: the machine may be shared
     for _ in range(10):
         a @ b
-    gflops = 2 * 512 ** 3 * 10 / (time.perf_counter() - t0) / 1e9
+    gflops = 2 * 512 ** 3 * 10 / (time.thread_time() - t0) / 1e9
     return {"libraries": libs, "openblas": any("openblas" in l for l in libs), "sgemm_512_gflops_1thread": gflops}
 
 
@@ -306,7 +306,7 @@ def main() -> int:
     print(f"CPU: {report['cpu']}, {report['logical_cpus']} logical CPUs; one thread per engine; "
           f"load average {load_start:.1f} at start, {report['load_average_end']:.1f} at end")
     print(f"PyTorch {torch.__version__} on {', '.join(os.path.basename(l) for l in blas['libraries'])} "
-          f"(sgemm 512^3 one thread: {blas['sgemm_512_gflops_1thread']:.0f} GFLOP/s); reminder: "
+          f"(sgemm 512^3, one thread: {blas['sgemm_512_gflops_1thread']:.0f} GFLOP per CPU-second); reminder: "
           f"\"{args.reminder}\"\n")
     print("Wall: per-call median of wall time; CPU: per-call median of the calling thread's CPU time (a call "
           "preempted by another process counts its wait in wall time only).\n")
