@@ -418,7 +418,8 @@ int run_avoid(const AvoidArgs& a) {
         std::error_code ec;
         const std::string answer_key = std::string(kExecutorVersion) + "|answer|" + recommender.describe() + "|" + a.model +
                                        "|" + std::to_string(a.model.empty() ? 0 : fs::file_size(a.model, ec)) + "|" +
-                                       a.table + "|" + info.id + "|" + std::to_string(seed) + "|" + reminder;
+                                       a.table + "|" + std::to_string(a.table.empty() ? 0 : fs::file_size(a.table, ec)) + "|" +
+                                       info.id + "|" + std::to_string(seed) + "|" + reminder;
         Recommender::Answer ans;
         if (const nlohmann::json* hit = cache.find_answer(answer_key)) {
           ans.type = hit->at("type").get<int>();

@@ -4,7 +4,9 @@
 // (generate_command.cpp: odd k is the test half). Per sample: the case's type, the entity class with the most
 // human-truth attention at the reminder moment (no frame encoding: cheap), and the case's oracle correction.
 // Smoothing: each (type, entity) row gets alpha x C pseudo-counts spread as the type's own (Laplace-smoothed)
-// correction frequencies, so a row never seen in training backs off to what the type usually needs.
+// correction frequencies, so a row never seen in training backs off to what the type usually needs; alpha 0.1
+// (1.1 pseudo-counts a row) lets even one training sample decide its row (with alpha 1, eleven pseudo-counts
+// drowned the rows seen once or twice: K-S1's "table" went to the red bin).
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -23,7 +25,7 @@ using namespace h2rat::sim;
 
 struct TableArgs {
   long long per_case = 0, seed = 0;
-  double alpha = 1.0;
+  double alpha = 0.1;
   std::string out;
 };
 
@@ -131,7 +133,7 @@ void add_table(CLI::App& app, int& exit_code) {
   cmd->add_option("--per-case", args->per_case, "the dataset's --per-case N (even offsets k < N are used)")->required();
   cmd->add_option("--seed", args->seed, "the dataset's --seed S (scene seeds S + k)")->required();
   cmd->add_option("--out", args->out, "table JSON (entities, corrections, probabilities, counts, source)")->required();
-  cmd->add_option("--alpha", args->alpha, "pseudo-count per cell (default 1)");
+  cmd->add_option("--alpha", args->alpha, "pseudo-count per cell (default 0.1)");
   cmd->callback([args, &exit_code] { exit_code = run_table(*args); });
 }
 
