@@ -96,7 +96,7 @@ owner_of() {
   p=$(readlink -f "$1")
   candidates=("$p" "$1" "${p#/usr}" "/usr$p" "${1#/usr}" "/usr$1")
   for c in "${candidates[@]}"; do
-    o=$(dpkg -S "$c" 2>/dev/null | head -1 | cut -d: -f1) && [ -n "$o" ] && { echo "$o"; return; }
+    o=$(dpkg -S "$c" 2>/dev/null | awk -F: 'NR == 1 { print $1 }') && [ -n "$o" ] && { echo "$o"; return; }
   done
   true
 }
@@ -109,7 +109,7 @@ for e in $elves; do
   ! grep -q '\.debug_info' "$tmp/sections" || die "/$e is not stripped"
   for lib in $(readelf -d "$tmp/x/$e" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
     [ -e "$tmp/x/$libdir/$lib" ] && continue                      # our own libh2rat
-    path=$(ldconfig -p | awk -v l="$lib" '$1 == l && /x86-64/ { print $NF; exit }')
+    path=$(ldconfig -p | awk -v l="$lib" '$1 == l && /x86-64/ && !p { print $NF; p = 1 }')  # no early exit: SIGPIPE
     [ -n "$path" ] || die "/$e needs $lib, which this machine cannot resolve"
     owner=$(owner_of "$path")
     [ -n "$owner" ] || die "/$e needs $lib ($path), which belongs to no Debian package"
