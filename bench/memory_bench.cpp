@@ -226,6 +226,7 @@ int main(int argc, char** argv) {
     if (h2rat::Status s = h2rat::Monitor::open(model, o, monitor); !s) return std::fprintf(stderr, "%s\n", s.message()), 5;
     const double rss_open = rss_mib();
     std::atomic<bool> stop{false};
+    const double cpu_start = h2rat::bench::process_cpu_seconds();
     const auto start = Clock::now();
     std::thread camera([&] {
       const auto period = std::chrono::nanoseconds(1000000000LL / fps);
@@ -269,6 +270,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "\n");
     const h2rat::MonitorStats st = monitor->stats();
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    // The process's CPU time over the run, less the reminders' own: nearly all of it is the encoder thread
+    // (the camera thread only copies frames), so per encoded frame it is what one encode costs the CPU,
+    // however much of the wall time the machine's other users took.
+    double assess_ms_total = 0;
+    for (double ms : latency_ms) assess_ms_total += ms;
+    const double cpu_s = h2rat::bench::process_cpu_seconds() - cpu_start;
     // Steady: the resident set after the first 10 s (the first encodes size the trunk's buffers) against the end.
     std::vector<double> late_t, late_rss;
     for (std::size_t i = 0; i < t_s.size(); ++i)
@@ -279,6 +286,8 @@ int main(int argc, char** argv) {
         {"seconds", elapsed}, {"fps_pushed", fps}, {"reminder_every_ms", reminder_ms}, {"trunk_threads", threads},
         {"pushed", st.pushed}, {"encoded", st.encoded}, {"dropped", st.dropped}, {"failed", st.failed},
         {"encoded_per_s", static_cast<double>(st.encoded) / elapsed}, {"last_encode_ms", st.last_encode_ms},
+        {"process_cpu_s", cpu_s},
+        {"cpu_s_per_encoded_frame", st.encoded ? (cpu_s - assess_ms_total * 1e-3) / static_cast<double>(st.encoded) : 0.0},
         {"rss_before_open_mib", rss_before_monitor}, {"rss_after_open_mib", rss_open},
         {"rss_after_10s_min_mib", late_min}, {"rss_after_10s_max_mib", late_max},
         {"rss_end_mib", rss_s.empty() ? 0 : rss_s.back()},
@@ -312,10 +321,11 @@ int main(int argc, char** argv) {
               report["encoded_frame_payload_kib"].get<double>(), report["per_encoded_frame_kib"].get<double>());
   if (report.contains("monitor")) {
     const nlohmann::json& m = report["monitor"];
-    std::printf("| Monitor: %.0f s at %d fps pushed | %llu pushed, %llu encoded (%.2f/s, last %.0f ms), %llu dropped |\n",
+    std::printf("| Monitor: %.0f s at %d fps pushed | %llu pushed, %llu encoded (%.2f/s, last %.0f ms, %.2f CPU-s each), %llu dropped |\n",
                 m["seconds"].get<double>(), fps, m["pushed"].get<unsigned long long>(),
                 m["encoded"].get<unsigned long long>(), m["encoded_per_s"].get<double>(),
-                m["last_encode_ms"].get<double>(), m["dropped"].get<unsigned long long>());
+                m["last_encode_ms"].get<double>(), m["cpu_s_per_encoded_frame"].get<double>(),
+                m["dropped"].get<unsigned long long>());
     std::printf("| Monitor RSS: after open / after 10 s min-max / end / slope | %.1f / %.1f-%.1f / %.1f MiB / %+.2f MiB/min |\n",
                 m["rss_after_open_mib"].get<double>(), m["rss_after_10s_min_mib"].get<double>(),
                 m["rss_after_10s_max_mib"].get<double>(), m["rss_end_mib"].get<double>(),
