@@ -233,7 +233,7 @@ step "apt-get purge h2rat removes the package and the trunk files the script wro
 [ $shipped = 1 ] || rm -f $model
 apt_get purge h2rat > /dev/null
 [ ! -e /usr/bin/h2rat_infer ] || fail "h2rat_infer still there after purge"
-[ ! -e $tw ] || { ls -la $tw; fail "$tw left behind after purge"; }
+[ ! -e /usr/share/h2rat ] || { find /usr/share/h2rat; fail "/usr/share/h2rat left behind after purge"; }
 echo "PACKAGE-CHECK-FRESH: ALL PASSED"
 INSIDE
 
