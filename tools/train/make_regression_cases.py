@@ -47,8 +47,9 @@ def main():
     a = ap.parse_args()
     net, info = h2m.load_model(a.model)
     net.eval()
-    samples = [s for s in dataset.load_index(a.directory) if s.split == "test"]
-    pairs = dataset.load_or_make_pairs(a.directory, samples)
+    every = dataset.load_index(a.directory)
+    pairs = dataset.load_or_make_pairs(a.directory, every)
+    samples = [s for s in every if s.split == "test"]
     by_sample = {}
     for sid, _, reminder in pairs:
         by_sample.setdefault(sid, []).append(reminder)

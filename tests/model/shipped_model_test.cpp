@@ -1,0 +1,107 @@
+// The shipped model answers a few committed frames and reminders as it did when it was shipped.
+//
+// tests/model/regression_cases.tsv was written by tools/train/make_regression_cases.py from the dataset's TEST
+// split: per type and scenario, samples the model (in PyTorch, on the cached features) answered with the
+// right type and with its layer-2 attention peak inside the human-attention region H (truth >= 0.5 x max). Here
+// the C++ engine redoes it from the PNG with its default encoder (whatever backend and precision this CPU gets),
+// so the checks are ones every backend must pass, not bit patterns: the type, and the attention peak inside H
+// grown by one region (a backend's rounding may move a peak to a neighbour, not across the frame).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "h2rat/h2rat.h"
+#include "h2rat/vision.h"
+
+namespace {
+
+const std::string kRoot = H2RAT_SOURCE_DIR;
+const std::string kModel = kRoot + "/models/h2rat-jaco.safetensors";
+
+struct RegressionCase {
+  std::string frame, case_id, type, reminder;
+  std::set<int> human_region;  // H: regions whose truth is >= 0.5 x its maximum
+};
+
+std::vector<RegressionCase> load_cases() {
+  std::ifstream in(std::string(H2RAT_TEST_DIR) + "/regression_cases.tsv");
+  std::vector<RegressionCase> cases;
+  std::string line;
+  std::getline(in, line);  // header: frame case type reminder human_regions
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    RegressionCase c;
+    std::string regions;
+    std::getline(row, c.frame, '\t');
+    std::getline(row, c.case_id, '\t');
+    std::getline(row, c.type, '\t');
+    std::getline(row, c.reminder, '\t');
+    std::getline(row, regions, '\t');
+    std::istringstream r(regions);
+    for (std::string k; std::getline(r, k, ',');) c.human_region.insert(std::stoi(k));
+    cases.push_back(c);
+  }
+  return cases;
+}
+
+// H grown by one region in each direction (8-neighbourhood).
+bool near_region(int region, const std::set<int>& h) {
+  const int row = region / h2rat::kGridSize, col = region % h2rat::kGridSize;
+  for (int dr = -1; dr <= 1; ++dr)
+    for (int dc = -1; dc <= 1; ++dc) {
+      const int r = row + dr, c = col + dc;
+      if (r >= 0 && r < h2rat::kGridSize && c >= 0 && c < h2rat::kGridSize && h.count(r * h2rat::kGridSize + c)) return true;
+    }
+  return false;
+}
+
+TEST(ShippedModel, LoadsAndNamesItsTrunk) {
+  std::shared_ptr<const h2rat::Model> model;
+  ASSERT_TRUE(h2rat::Model::load(kModel, model)) << "the shipped model is missing or broken: " << kModel;
+  EXPECT_EQ(model->trunk_sha256().size(), 64u);
+  EXPECT_FALSE(model->metadata("training.recipe").empty());
+}
+
+TEST(ShippedModel, AnswersTheCommittedFramesAsShipped) {
+  std::shared_ptr<const h2rat::Model> model;
+  ASSERT_TRUE(h2rat::Model::load(kModel, model));
+  std::unique_ptr<h2rat::FrameEncoder> encoder;
+  h2rat::EncoderOptions options;
+  if (h2rat::Status s = h2rat::FrameEncoder::open(options, encoder); !s)
+    GTEST_SKIP() << "no VGG16 trunk (run third_party_weights/get-vgg16-trunk.sh): " << s.message();
+  ASSERT_TRUE(h2rat::check_trunk(*model, *encoder, false)) << "the shipped model was trained on another trunk";
+  const std::vector<RegressionCase> cases = load_cases();
+  ASSERT_GE(cases.size(), 8u);
+  std::set<std::string> types;
+  h2rat::Workspace ws(model);
+  h2rat::EncodedFrame frame(model);
+  h2rat::Assessment a;
+  std::vector<float> features(h2rat::kFeatureCount);
+  std::string encoded;
+  for (const RegressionCase& c : cases) {
+    SCOPED_TRACE(c.frame + " / " + c.reminder);
+    types.insert(c.type);
+    if (encoded != c.frame) {  // the file lists each frame's reminders together
+      const cv::Mat image = cv::imread(std::string(H2RAT_TEST_DIR) + "/frames/" + c.frame, cv::IMREAD_COLOR);
+      ASSERT_FALSE(image.empty());
+      ASSERT_TRUE(encoder->encode(image, features.data()));
+      ASSERT_TRUE(ws.encode(features.data(), features.size(), frame));
+      encoded = c.frame;
+    }
+    ASSERT_TRUE(ws.assess(frame, c.reminder, a));
+    EXPECT_EQ(std::string(h2rat::type_name(a.type)), c.type);
+    int peak = 0;
+    for (int i = 1; i < h2rat::kNumRegions; ++i)
+      if (a.attention[i] > a.attention[peak]) peak = i;
+    EXPECT_TRUE(near_region(peak, c.human_region)) << "attention peak at region " << peak;
+  }
+  EXPECT_EQ(types.size(), 4u) << "the cases must cover the four types";
+}
+
+}  // namespace
