@@ -3,7 +3,8 @@
 #
 #   tools/sanitize.sh [BUILD_DIR] [extra ctest args...]
 #     BUILD_DIR  default build-asan
-#     H2RAT_SANITIZE_LABELS  ctest -LE regex of labels to skip (default "slow": the slow tests are end-to-end
+#     H2RAT_SANITIZE_LABELS  ctest -LE regex of labels to skip (default "slow"; empty: none, the whole suite, as
+#                            tools/test.sh runs it in CI. The slow tests are end-to-end
 #                            runs of code the fast tests already cover, and under ASan they take minutes each)
 #
 # Why the ASAN_OPTIONS below:
@@ -16,7 +17,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build-asan}
 shift $(( $# > 0 ? 1 : 0 ))
-skip=${H2RAT_SANITIZE_LABELS:-slow}
+skip=${H2RAT_SANITIZE_LABELS-slow}
 jobs=${H2RAT_JOBS:-$(nproc)}
 if [ -f third_party_weights/get-vgg16-trunk.sh ]; then
   bash third_party_weights/get-vgg16-trunk.sh

@@ -1,13 +1,17 @@
 // h2rat_sim generate --out DIR --per-case N --seed S [--workers 2]
 // Writes a dataset in docs/dataset-format.md's layout: frames/<id>.png, truth/<id>.json, index.jsonl.
 // Sample k of every case uses scene seed S + k; the split is by that seed (odd k: test), never by frame.
-// Worker processes (fork, each with its own OSMesa context and worlds) take every W-th sample; a sample is
+// Worker processes (fork, each with its own OSMesa context and worlds) take the next unclaimed sample from a
+// counter in shared memory: the cases' costs differ by up to 3x, and a fixed share (every W-th sample) gave
+// one worker all the odd cases, so that it ran alone for the last third of a 12,160-sample run. A sample is
 // complete once its truth file exists (written after its frame, renamed into place), so an interrupted run
 // picks up where it stopped. index.jsonl is rewritten from the complete samples at the end.
+#include <sys/mman.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -15,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -73,10 +78,23 @@ bool write_atomic(const fs::path& path, const std::string& data) {
   return !ec;
 }
 
-// One worker: its share of the jobs; reports one byte per finished job ('+' done, '!' failed) on `report`.
-int worker(const fs::path& dir, const std::vector<Job>& jobs, int index, int count, int report) {
+// The next job index, shared by the workers (an anonymous shared mapping made before the fork; a lock-free
+// atomic works across processes).
+struct JobCounter {
+  std::atomic<std::size_t> next{0};
+};
+static_assert(std::atomic<std::size_t>::is_always_lock_free, "the job counter must be lock-free to be shared");
+
+JobCounter* make_shared_counter() {
+  void* p = mmap(nullptr, sizeof(JobCounter), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  return p == MAP_FAILED ? nullptr : new (p) JobCounter;
+}
+
+// One worker: claims jobs from `counter` until none is left; reports one byte per finished job ('+' done,
+// '!' failed) on `report`.
+int worker(const fs::path& dir, const std::vector<Job>& jobs, JobCounter& counter, int report) {
   render::OffscreenRenderer renderer;
-  for (size_t i = static_cast<size_t>(index); i < jobs.size(); i += static_cast<size_t>(count)) {
+  for (size_t i = counter.next.fetch_add(1); i < jobs.size(); i = counter.next.fetch_add(1)) {
     const Job& j = jobs[i];
     if (complete(dir, j)) continue;
     char status = '+';
@@ -157,6 +175,11 @@ int run_generate(const GenerateArgs& a) {
   long done = 0;
   for (const Job& j : jobs) done += complete(dir, j);
   const long already = done;
+  JobCounter* counter = make_shared_counter();
+  if (!counter) {
+    std::cerr << "h2rat_sim generate: mmap: " << std::strerror(errno) << "\n";
+    return 1;
+  }
   int pipes[2];
   if (pipe(pipes) != 0) {
     std::cerr << "h2rat_sim generate: pipe: " << std::strerror(errno) << "\n";
@@ -172,7 +195,7 @@ int run_generate(const GenerateArgs& a) {
     }
     if (pid == 0) {  // the child: no OSMesa context was made before the fork
       close(pipes[0]);
-      _exit(worker(dir, jobs, w, a.workers, pipes[1]));
+      _exit(worker(dir, jobs, *counter, pipes[1]));
     }
     children.push_back(pid);
   }
@@ -195,6 +218,7 @@ int run_generate(const GenerateArgs& a) {
     waitpid(pid, &status, 0);
     workers_ok = workers_ok && WIFEXITED(status) && WEXITSTATUS(status) == 0;
   }
+  munmap(counter, sizeof(JobCounter));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::fprintf(stderr, "\n");
   long written = 0;

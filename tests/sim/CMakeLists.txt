@@ -10,3 +10,10 @@ foreach(src ${_sim_tests})
   endif()
   h2rat_add_gtest(NAME sim_${_name} SOURCES ${src} LABELS ${_labels} LIBS h2rat_simulator TIMEOUT 600)
 endforeach()
+
+# `h2rat_sim generate` end to end (layout, one vs two workers, resume, bad arguments): a Python driver run
+# with Debian's interpreter.
+add_test(NAME sim_generate
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_generate.py $<TARGET_FILE:h2rat_sim>
+         WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
+set_tests_properties(sim_generate PROPERTIES LABELS sim TIMEOUT 600)

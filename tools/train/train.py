@@ -55,6 +55,9 @@ def parse_args(argv):
     ap.add_argument("--min-count", type=int, default=2, help="words seen fewer times in training become <unk>")
     ap.add_argument("--word-dropout", type=float, default=0.05,
                     help="chance that a training token is replaced by <unk> (robustness to unknown words)")
+    ap.add_argument("--feature-dropout", type=float, default=0.0,
+                    help="dropout on the pool5 features during training (0 = off): the attention overfits the "
+                         "training frames long before the type does, and this is the cheapest regulariser")
     ap.add_argument("--border", type=int, default=0, help="border ring stored as the model's default (0 = off)")
     ap.add_argument("--val-fraction", type=float, default=0.15, help="part of the train split held out")
     ap.add_argument("--per-sample", type=int, default=dataset.DEFAULT_PER_SAMPLE,
@@ -66,6 +69,8 @@ def parse_args(argv):
     args = ap.parse_args(argv)
     if args.epochs < 1 or args.patience < 1 or args.batch < 1 or not 0 < args.val_fraction < 1:
         ap.error("epochs, patience and batch must be >= 1 and val-fraction in (0, 1)")
+    if not 0 <= args.feature_dropout < 1:
+        ap.error("--feature-dropout must be in [0, 1)")
     return args
 
 
@@ -253,6 +258,8 @@ def train_epoch(torch, net, optimiser, fit, scale, args, generator, kl_weights):
         if args.word_dropout > 0:
             drop = (torch.rand(ids.shape, generator=generator) < args.word_dropout) & (ids > 0)
             ids = torch.where(drop, torch.full_like(ids, text.UNK_ID), ids)
+        if args.feature_dropout > 0:
+            feats = torch.nn.functional.dropout(feats, args.feature_dropout, training=True)
         out = forward_shared(torch, net, ids, lengths, feats, frame_of, args.border)
         ce, kl = losses(torch, out, types, truth, kl_weights)
         loss = ce + kl
@@ -350,7 +357,8 @@ def train(args):
             + (f" + {args.kl_layer1} * KL(truth || layer-1 attention)" if args.kl_layer1 > 0 else ""),
             "optimiser": "Adam", "lr": args.lr, "weight_decay": args.weight_decay, "batch": args.batch,
             "epochs_max": args.epochs, "patience": args.patience, "best_epoch": best_epoch,
-            "epochs_run": len(history), "word_dropout": args.word_dropout, "min_count": args.min_count,
+            "epochs_run": len(history), "word_dropout": args.word_dropout,
+            "feature_dropout": args.feature_dropout, "min_count": args.min_count,
             "val_fraction": args.val_fraction, "seed": args.seed, "threads": args.threads,
             "border": args.border, "feature_rms": round(rms, 4), "torch": torch.__version__, "seconds": round(seconds, 1)}),
         "training.metrics": json.dumps({"validation": {k: round(x, 5) for k, x in final_val.items()}}),
