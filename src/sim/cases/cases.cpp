@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -241,21 +242,29 @@ CaseSetup k_p2(const scene::SceneLayout& L, const World& w, Rng& rng) {
                               : std::nullopt;
   Plan out(plan.begin(), plan.begin() + 4);
   if (dropped) {
-    Action drop;
-    drop.kind = Action::Kind::joint_move;
-    drop.label = "elbow drops";
-    drop.joints = *dropped;
-    drop.speed = rng.uniform(0.25, 0.4);
-    out.push_back(drop);
+    out.push_back(joint_move_action("elbow drops", *dropped, rng.uniform(0.25, 0.4)));
   } else {
     out.push_back(Action{Action::Kind::move, "unreachable", {}, false, true, ArmJoints::Zero(), 0.5, 0, 0});
   }
   out.insert(out.end(), plan.begin() + 4, plan.end());
-  const double threshold = top + rng.uniform(0.07, 0.10);
+  // The moment: the forearm's end has come down a seeded 9-13 cm of its ~48 cm drop from the lifted posture
+  // (plainly dropping, heading for the table, the held cup tilting with the hand) while the cup is still in
+  // the hand. Waiting until it was within 7-10 cm of the table came too late: about 19 cm into the drop the
+  // tilted cup meets the table and is knocked out of the hand, so it lay spilled before anyone spoke.
+  const double lifted_z = q_lift ? PostureProbe{w, L}.z_of(*q_lift, "link_4") : top;
+  const double dropped_by = rng.uniform(0.09, 0.13);
+  const double lift_hand_z = lifted.translation().z();
+  auto lifted_seen = std::make_shared<bool>(false);  // the drop starts from the lifted posture, not the grasp
   return {out,
           [=](const World& w) -> std::optional<std::string> {
+            if (!holding(w, "water_cup")) return std::nullopt;
+            if (!*lifted_seen) {
+              *lifted_seen = hand(w).z() > lift_hand_z - 0.01;
+              return std::nullopt;
+            }
             const double z = w.arm()->link_pose("link_4").translation().z();
-            if (z < threshold) return fmt("forearm's end above the table by", (z - top) * 100, " cm");
+            if (z < lifted_z - dropped_by)
+              return fmt("forearm's end dropped", (lifted_z - z) * 100, " cm") + fmt(", now above the table by", (z - top) * 100, " cm");
             return std::nullopt;
           },
           [](const World& w) { return AttentionTargets{links_target(w, "forearm and elbow", {"link_2", "link_3"})}; }};

@@ -9,25 +9,6 @@ namespace {
 
 constexpr double kSettle = 0.1;  // s after a move's trajectory ends (the motors catch up)
 
-Action move(const std::string& label, std::vector<Eigen::Isometry3d> poses, double speed, bool joint_first = false) {
-  Action a;
-  a.kind = Action::Kind::move;
-  a.label = label;
-  a.poses = std::move(poses);
-  a.speed = speed;
-  a.joint_first = joint_first;
-  return a;
-}
-
-Action fingers(const std::string& label, double angle, double seconds) {
-  Action a;
-  a.kind = Action::Kind::fingers;
-  a.label = label;
-  a.finger_angle = angle;
-  a.seconds = seconds;
-  return a;
-}
-
 ArmJoints velocity_limits(const Arm& arm) {
   ArmJoints v;
   for (int j = 0; j < kArmDof; ++j) v[j] = arm.kinematics().velocity_limit(j);
@@ -36,6 +17,44 @@ ArmJoints velocity_limits(const Arm& arm) {
 
 }  // namespace
 
+Action move_action(const std::string& label, std::vector<Eigen::Isometry3d> poses, double speed, bool joint_first,
+                   bool check_table) {
+  Action a;
+  a.kind = Action::Kind::move;
+  a.label = label;
+  a.poses = std::move(poses);
+  a.speed = speed;
+  a.joint_first = joint_first;
+  a.check_table = check_table;
+  return a;
+}
+
+Action joint_move_action(const std::string& label, const ArmJoints& joints, double speed) {
+  Action a;
+  a.kind = Action::Kind::joint_move;
+  a.label = label;
+  a.joints = joints;
+  a.speed = speed;
+  return a;
+}
+
+Action fingers_action(const std::string& label, double angle, double seconds) {
+  Action a;
+  a.kind = Action::Kind::fingers;
+  a.label = label;
+  a.finger_angle = angle;
+  a.seconds = seconds;
+  return a;
+}
+
+Action wait_action(const std::string& label, double seconds) {
+  Action a;
+  a.kind = Action::Kind::wait;
+  a.label = label;
+  a.seconds = seconds;
+  return a;
+}
+
 Plan pick_and_place(const PickPlace& p) {
   const Eigen::Vector3d grasp = p.pick + Eigen::Vector3d(0, 0, p.grasp_height);
   const Eigen::Vector3d above = grasp + Eigen::Vector3d(0, 0, p.approach_height);
@@ -43,14 +62,14 @@ Plan pick_and_place(const PickPlace& p) {
   const Eigen::Vector3d over(p.place.x(), p.place.y(), p.carry_z);
   const Eigen::Vector3d release = p.place + Eigen::Vector3d(0, 0, p.release_height);
   Plan plan;
-  plan.push_back(move("approach", {top_down_pose(above, p.yaw)}, p.speed, true));
-  plan.push_back(move("descend", {top_down_pose(grasp, p.yaw)}, 0.6 * p.speed));
-  plan.push_back(fingers("close", p.close_angle, 1.6));
-  plan.push_back(move("lift", {top_down_pose(lifted, p.yaw)}, 0.6 * p.speed));
-  plan.push_back(move("carry", {top_down_pose(over, p.yaw)}, p.speed));
-  if (release.z() < p.carry_z - 0.005) plan.push_back(move("lower", {top_down_pose(release, p.yaw)}, 0.6 * p.speed));
-  plan.push_back(fingers("open", 0.0, 1.0));
-  plan.push_back(move("retreat", {top_down_pose(release + Eigen::Vector3d(0, 0, 0.10), p.yaw)}, p.speed));
+  plan.push_back(move_action("approach", {top_down_pose(above, p.yaw)}, p.speed, true));
+  plan.push_back(move_action("descend", {top_down_pose(grasp, p.yaw)}, 0.6 * p.speed));
+  plan.push_back(fingers_action("close", p.close_angle, 1.6));
+  plan.push_back(move_action("lift", {top_down_pose(lifted, p.yaw)}, 0.6 * p.speed));
+  plan.push_back(move_action("carry", {top_down_pose(over, p.yaw)}, p.speed));
+  if (release.z() < p.carry_z - 0.005) plan.push_back(move_action("lower", {top_down_pose(release, p.yaw)}, 0.6 * p.speed));
+  plan.push_back(fingers_action("open", 0.0, 1.0));
+  plan.push_back(move_action("retreat", {top_down_pose(release + Eigen::Vector3d(0, 0, 0.10), p.yaw)}, p.speed));
   return plan;
 }
 

@@ -34,6 +34,13 @@ struct Action {
 };
 using Plan = std::vector<Action>;
 
+// Builders of one action each: the cases' plans and the corrections' re-plans (src/sim/avoid) are lists of these.
+Action move_action(const std::string& label, std::vector<Eigen::Isometry3d> poses, double speed, bool joint_first = false,
+                   bool check_table = true);
+Action joint_move_action(const std::string& label, const ArmJoints& joints, double speed);
+Action fingers_action(const std::string& label, double angle, double seconds);
+Action wait_action(const std::string& label, double seconds);
+
 // The parameters of one pick-and-place.
 struct PickPlace {
   Eigen::Vector3d pick = Eigen::Vector3d::Zero();   // the object's base centre
