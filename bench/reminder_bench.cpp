@@ -168,37 +168,33 @@ h2rat::nn::Weights weights_with(h2rat::nn::Kernel kernel) {
   return w;
 }
 
-// The LSTM on the first `words` words only. With the first-word table, one word is a table lookup and two
-// add one element-wise step (the second word's W_hh h_1 is in the table); without it, one word is one
-// element-wise step. From these the script splits Lstm into W_hh products and element-wise work.
-void LstmWords(benchmark::State& state, h2rat::nn::Kernel kernel, int words) {
-  const h2rat::nn::Weights w = weights_with(kernel);
+// Times the LSTM alone on the first `words` words of the reminder (its median goes to the counters).
+void time_lstm(benchmark::State& state, const h2rat::nn::Weights& w, int words) {
   h2rat::nn::Scratch s;
   s.resize(w.dims);
   Latencies lat;
   for (auto _ : state) {
     lat.start();
-    h2rat::nn::run_lstm(w, g.ids.data(), std::min(words, static_cast<int>(g.ids.size())), s);
+    h2rat::nn::run_lstm(w, g.ids.data(), words, s);
     lat.stop();
     benchmark::DoNotOptimize(s.u.data());
   }
   lat.report(state);
 }
 
+// The LSTM on the first `words` words only. With the first-word table, one word is a table lookup and two
+// add one element-wise step (the second word's W_hh h_1 is in the table); without it, one word is one
+// element-wise step. From these the script splits Lstm into W_hh products and element-wise work.
+void LstmWords(benchmark::State& state, h2rat::nn::Kernel kernel, int words) {
+  time_lstm(state, weights_with(kernel), std::min(words, static_cast<int>(g.ids.size())));
+}
+
 void Lstm(benchmark::State& state, h2rat::nn::Kernel kernel) {
   const h2rat::nn::Weights w = weights_with(kernel);
-  h2rat::nn::Scratch s;
-  s.resize(w.dims);
-  Latencies lat;
-  for (auto _ : state) {
-    lat.start();
-    h2rat::nn::run_lstm(w, g.ids.data(), static_cast<int>(g.ids.size()), s);
-    lat.stop();
-    benchmark::DoNotOptimize(s.u.data());
-  }
-  lat.report(state);
-  const Cost c = reminder_cost(w.dims, static_cast<int>(g.ids.size()));
-  state.counters["recurrent_passes"] = recurrent_passes(static_cast<int>(g.ids.size()));
+  const int tokens = static_cast<int>(g.ids.size());
+  time_lstm(state, w, tokens);
+  const Cost c = reminder_cost(w.dims, tokens);
+  state.counters["recurrent_passes"] = recurrent_passes(tokens);
   const double seconds = state.counters["median_us"] * 1e-6;
   state.counters["recurrent_bytes"] = c.recurrent_bytes;
   if (seconds > 0) state.counters["recurrent_GB_per_s"] = c.recurrent_bytes / seconds * 1e-9;

@@ -1,19 +1,25 @@
 // h2rat_calibrate: picks the static int8 scales of the oneDNN trunk from a set of frames and writes them
 // beside the trunk ("<trunk>.int8-calibration.json"), where --precision int8 finds them.
 //
-//   h2rat_calibrate [--trunk third_party_weights/vgg16-trunk.onnx] [--threads 2] IMAGE_OR_FOLDER...
+//   h2rat_calibrate [--trunk third_party_weights/vgg16-trunk.onnx] [--threads 2] [--frames TEXT] IMAGE_OR_FOLDER...
+//   h2rat_calibrate [--trunk ...] [--threads 2] [--frames TEXT] --dataset DIR [--split train] [--per-case 2]
 //
-// The frames should be what the encoder will see: the simulator's camera frames. Until the simulator
-// exists, run it on the committed test images (tests/vision/images) and say so with --frames.
+// The frames should be what the encoder will see: the simulator's camera frames. --dataset takes them from a
+// dataset directory (docs/dataset-format.md, e.g. one made by h2rat_sim generate): per case, --per-case
+// frames of the split spread evenly over that case's seeds, so every case is seen; the file names them as
+// the index does (relative to DIR). --frames says in words where the frames come from (kept in the file).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <set>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include "dataset.h"
 #include "h2rat/vision.h"
 #include "vision/onednn/int8_calibration.h"
 #include "vision/trunk_manifest.h"
@@ -52,6 +58,35 @@ bool expand_inputs(const std::vector<std::string>& inputs, std::vector<std::stri
   return true;
 }
 
+// Per case (in case order), `per_case` samples of `split` at evenly spaced places in seed order (the lowest
+// seed first), their frames once each. `names` are as the index writes them, `paths` DIR/name.
+h2rat::Status pick_dataset_frames(const std::string& dir, const std::string& split, int per_case,
+                                  std::vector<std::string>& paths, std::vector<std::string>& names,
+                                  std::size_t& cases) {
+  std::vector<h2rat_data::Sample> samples;
+  if (h2rat::Status st = h2rat_data::load_index(dir, samples); !st) return st;
+  std::map<std::string, std::vector<const h2rat_data::Sample*>> by_case;
+  for (const h2rat_data::Sample& s : samples)
+    if (s.split == split) by_case[s.case_id].push_back(&s);
+  if (by_case.empty())
+    return h2rat::Status::Error(h2rat::StatusCode::invalid_argument, "%s: no samples in split %s", dir.c_str(),
+                                split.c_str());
+  std::set<std::string> taken;
+  for (auto& [case_id, list] : by_case) {
+    std::stable_sort(list.begin(), list.end(),
+                     [](const h2rat_data::Sample* a, const h2rat_data::Sample* b) { return a->seed < b->seed; });
+    const std::size_t k = std::min(list.size(), static_cast<std::size_t>(per_case));
+    for (std::size_t i = 0; i < k; ++i) {
+      const std::string& frame = list[i * list.size() / k]->frame;
+      if (!taken.insert(frame).second) continue;
+      names.push_back(frame);
+      paths.push_back((fs::path(dir) / frame).string());
+    }
+  }
+  cases = by_case.size();
+  return h2rat::Status::Ok();
+}
+
 void draw_progress(int done, int total) {
   constexpr int kWidth = 30;
   const int fill = total > 0 ? kWidth * done / total : kWidth;
@@ -68,18 +103,39 @@ void draw_progress(int done, int total) {
 int main(int argc, char** argv) {
   CLI::App app{"Chooses the int8 scales of h2rat's oneDNN trunk from a set of frames."};
   std::string trunk, output;
-  std::string frames = "user-supplied frames";
-  int threads = 0;
+  std::string frames, dataset, split = "train";
+  int threads = 0, per_case = 2;
   std::vector<std::string> inputs;
   app.add_option("--trunk", trunk, "trunk ONNX (default: the usual search, as h2rat_infer)");
   app.add_option("--output", output, "calibration file (default: <trunk>.int8-calibration.json)");
   app.add_option("--frames", frames, "where the frames come from, in words (recorded in the file)");
   app.add_option("--threads", threads, "threads (0 = all cores)")->check(CLI::NonNegativeNumber);
-  app.add_option("images", inputs, "image files or folders of images")->required();
+  auto* dataset_opt = app.add_option("--dataset", dataset, "take the frames from this dataset directory");
+  app.add_option("--split", split, "with --dataset: the split to take them from (never calibrate on test)")
+      ->check(CLI::IsMember({"train", "test"}))->needs(dataset_opt);
+  app.add_option("--per-case", per_case, "with --dataset: frames per case")->check(CLI::Range(1, 100000))
+      ->needs(dataset_opt);
+  app.add_option("images", inputs, "image files or folders of images")->excludes(dataset_opt);
   CLI11_PARSE(app, argc, argv);
 
-  std::vector<std::string> images;
-  if (!expand_inputs(inputs, images)) return 2;
+  std::vector<std::string> images, names;
+  if (!dataset.empty()) {
+    std::size_t cases = 0;
+    if (h2rat::Status st = pick_dataset_frames(dataset, split, per_case, images, names, cases); !st) {
+      std::fprintf(stderr, "h2rat_calibrate: %s\n", st.message());
+      return 2;
+    }
+    frames = (frames.empty() ? "dataset " + dataset : frames) + "; split " + split + ", " +
+             std::to_string(per_case) + " frame(s) per case of its " + std::to_string(cases) +
+             " cases, evenly spread over each case's seeds (the lowest first); paths relative to the dataset";
+  } else {
+    if (inputs.empty()) {
+      std::fprintf(stderr, "h2rat_calibrate: give images or folders of images, or --dataset DIR (see --help)\n");
+      return 2;
+    }
+    if (!expand_inputs(inputs, images)) return 2;
+    if (frames.empty()) frames = "user-supplied frames";
+  }
   std::string trunk_path;
   if (h2rat::Status st = h2rat::find_trunk(trunk, trunk_path); !st) {
     std::fprintf(stderr, "h2rat_calibrate: %s\n", st.message());
@@ -97,6 +153,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "h2rat_calibrate: %s\n", st.message());
     return st.code() == h2rat::StatusCode::bad_image ? 2 : 3;
   }
+  if (!names.empty()) calibration.images = names;  // as the index names them: the file reads the same anywhere
   if (const h2rat::Status w = h2rat::onednn::write_int8_calibration(output, calibration); !w) {
     std::fprintf(stderr, "h2rat_calibrate: %s\n", w.message());
     return 4;

@@ -8,8 +8,8 @@ target_link_libraries(h2rat_eval_metrics PUBLIC h2rat)
 h2rat_target_defaults(h2rat_eval_metrics)
 
 add_executable(h2rat_eval ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-# progress.h lives with h2rat_extract (h2rat_dataset's include directory).
-target_link_libraries(h2rat_eval PRIVATE h2rat_eval_metrics h2rat_dataset h2rat CLI11::CLI11
+# progress.h and encoder_cli.h live with h2rat_extract (h2rat_dataset's and h2rat_encoder_cli's directory).
+target_link_libraries(h2rat_eval PRIVATE h2rat_eval_metrics h2rat_encoder_cli h2rat_dataset h2rat CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 # Where tools/train/make_pairs.py is found when a dataset has no pairs.tsv yet ($H2RAT_TOOLS overrides).
 target_compile_definitions(h2rat_eval PRIVATE H2RAT_TOOLS_DIR="${H2RAT_SOURCE_DIR}/tools")

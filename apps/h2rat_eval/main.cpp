@@ -26,10 +26,10 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utils/logger.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "attention_metric.h"
 #include "dataset.h"
+#include "encoder_cli.h"
 #include "figure.h"
 #include "h2rat/h2rat.h"
 #include "h2rat/vision.h"
@@ -45,9 +45,10 @@ using namespace h2rat_data;
 using namespace h2rat_eval;
 
 struct Options {
-  std::string dir, model = "models/h2rat-jaco.safetensors", split = "test", features, trunk;
-  std::string backend = "auto", precision = "auto", plot, reminders, figure;
-  int threads = 0, border_ring = -1, frames_per_reminder = 0;
+  std::string dir, model = "models/h2rat-jaco.safetensors", split = "test", features;
+  std::string plot, reminders, figure;
+  h2rat_cli::EncoderFlags encoder;
+  int border_ring = -1, frames_per_reminder = 0;
   // Fresh frames for --reminders without DIR (seeds far from the datasets': generate uses --seed 1000).
   long long fresh_seed = 7000000;
   int fresh_per_case = 6;
@@ -55,10 +56,7 @@ struct Options {
   bool encode = false, json_out = false, allow_mismatch = false;
 };
 
-int fail(const Status& s) {
-  std::fprintf(stderr, "h2rat_eval: %s\n", s.message());
-  return s.code() == StatusCode::invalid_argument || s.code() == StatusCode::not_found ? 2 : 1;
-}
+int fail(const Status& s) { return h2rat_cli::report_failure("h2rat_eval", s); }
 
 std::string tools_dir() {
   if (const char* env = std::getenv("H2RAT_TOOLS")) return env;
@@ -69,7 +67,7 @@ std::string tools_dir() {
 class FeatureSource {
  public:
   Status open(const Options& o, const h2rat::Model& model, const std::vector<std::string>& frames) {
-    const bool explicit_encoder = o.backend != "auto" || o.precision != "auto";
+    const bool explicit_encoder = o.encoder.explicit_choice();
     if (!o.features.empty()) return open_cache(o, model, o.features, frames);
     if (o.encode || explicit_encoder) {
       if (Status s = open_encoder(o, model); !s) return s;
@@ -86,13 +84,7 @@ class FeatureSource {
   Status features(const std::string& dir, const std::string& frame, float* out) {
     if (!encoder_) return cache_.read(frame, out);
     cv::Mat image;
-    try {
-      image = cv::imread(dir + "/" + frame, cv::IMREAD_UNCHANGED);
-    } catch (const cv::Exception& e) {
-      return Status::Error(StatusCode::bad_image, "%s: %s", frame.c_str(), e.err.c_str());
-    }
-    if (image.empty()) return Status::Error(StatusCode::bad_image, "%s/%s: missing or not an image", dir.c_str(),
-                                            frame.c_str());
+    if (Status s = h2rat_cli::read_frame(dir + "/" + frame, image); !s) return s;
     return encoder_->encode(image, out);
   }
   std::string describe() const {
@@ -117,12 +109,7 @@ class FeatureSource {
     return Status::Ok();
   }
   Status open_encoder(const Options& o, const h2rat::Model& model) {
-    h2rat::EncoderOptions eo;
-    eo.trunk_path = o.trunk;
-    eo.threads = o.threads;
-    h2rat::parse_backend(o.backend, eo.backend);
-    h2rat::parse_precision(o.precision, eo.precision);
-    if (Status s = h2rat::FrameEncoder::open(eo, encoder_); !s) return s;
+    if (Status s = h2rat_cli::open_encoder(o.encoder, encoder_); !s) return s;
     return h2rat::check_trunk(model, *encoder_, o.allow_mismatch);
   }
 
@@ -437,12 +424,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"test", "train", "all"}));
   app.add_option("--features", o.features, "Use this feature cache of DIR/features (e.g. onednn-bf16)");
   app.add_flag("--encode", o.encode, "Encode the frames now instead of reading a cache");
-  app.add_option("--trunk", o.trunk, "The VGG16 trunk ONNX (default: $H2RAT_TRUNK, then third_party_weights/)");
-  app.add_option("--backend", o.backend, "Trunk backend: auto, opencv or onednn")
-      ->check(CLI::IsMember({"auto", "opencv", "onednn"}));
-  app.add_option("--precision", o.precision, "Trunk precision: auto, fp32, bf16 or int8")
-      ->check(CLI::IsMember({"auto", "fp32", "bf16", "int8"}));
-  app.add_option("--threads", o.threads, "Threads for the trunk (0 = all cores)")->check(CLI::NonNegativeNumber);
+  h2rat_cli::add_encoder_flags(app, o.encoder);
   app.add_option("--border-ring", o.border_ring, "Ring width for the 'border filter on' condition (default: the "
                  "model's default, or 1 when that is 0)")->check(CLI::Range(0, 6));
   app.add_option("--plot", o.plot, "Write the P-R curves over tau to this PNG");

@@ -21,9 +21,9 @@
 
 #include <CLI/CLI.hpp>
 #include <opencv2/core/utils/logger.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "dataset.h"
+#include "encoder_cli.h"
 #include "h2rat/h2rat.h"
 #include "h2rat/vision.h"
 #include "progress.h"
@@ -36,17 +36,14 @@ using h2rat::StatusCode;
 using namespace h2rat_data;
 
 struct Options {
-  std::string dir, trunk, backend = "auto", precision = "auto";
-  int threads = 0;
+  std::string dir;
+  h2rat_cli::EncoderFlags encoder;
   bool rebuild = false;
   long limit = -1;
 };
 
-int fail(const Status& s) {
-  std::fprintf(stderr, "h2rat_extract: %s\n", s.message());
-  // 2: the input is wrong (fix the data or the command); 1: anything else.
-  return s.code() == StatusCode::invalid_argument || s.code() == StatusCode::not_found ? 2 : 1;
-}
+// 2: the input is wrong (fix the data or the command); 1: anything else.
+int fail(const Status& s) { return h2rat_cli::report_failure("h2rat_extract", s); }
 
 struct Listed {
   std::string frame, sha;
@@ -90,12 +87,7 @@ Status rewrite_list(const std::string& base, const std::vector<Listed>& rows) {
 Status encode_frame(h2rat::FrameEncoder& encoder, const std::string& path, std::vector<float>& features,
                     std::vector<std::uint16_t>& half) {
   cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    return Status::Error(StatusCode::bad_image, "%s: %s", path.c_str(), e.err.c_str());
-  }
-  if (image.empty()) return Status::Error(StatusCode::bad_image, "%s: missing or not an image", path.c_str());
+  if (Status s = h2rat_cli::read_frame(path, image); !s) return s;
   if (Status s = encoder.encode(image, features.data()); !s)
     return Status::Error(s.code(), "%s: %s", path.c_str(), s.message());
   for (std::size_t i = 0; i < features.size(); ++i) {
@@ -112,13 +104,8 @@ int run(const Options& o) {
   if (Status s = load_index(o.dir, samples); !s) return fail(s);
   const std::vector<std::string> frames = distinct_frames(samples);
 
-  h2rat::EncoderOptions eo;
-  eo.trunk_path = o.trunk;
-  eo.threads = o.threads;
-  h2rat::parse_backend(o.backend, eo.backend);
-  h2rat::parse_precision(o.precision, eo.precision);
   std::unique_ptr<h2rat::FrameEncoder> encoder;
-  if (Status s = h2rat::FrameEncoder::open(eo, encoder); !s) return fail(s);
+  if (Status s = h2rat_cli::open_encoder(o.encoder, encoder); !s) return fail(s);
   const h2rat::EncoderInfo& ei = encoder->info();
 
   CacheInfo info;
@@ -214,12 +201,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Encodes every frame of a dataset directory into a cached fp16 feature file (resumable)"};
   Options o;
   app.add_option("DIR", o.dir, "Dataset directory (docs/dataset-format.md)")->required();
-  app.add_option("--trunk", o.trunk, "The VGG16 trunk ONNX (default: $H2RAT_TRUNK, then third_party_weights/)");
-  app.add_option("--backend", o.backend, "Trunk backend: auto, opencv or onednn")
-      ->check(CLI::IsMember({"auto", "opencv", "onednn"}));
-  app.add_option("--precision", o.precision, "Trunk precision: auto, fp32, bf16 or int8")
-      ->check(CLI::IsMember({"auto", "fp32", "bf16", "int8"}));
-  app.add_option("--threads", o.threads, "Threads for the trunk (0 = all cores)")->check(CLI::NonNegativeNumber);
+  h2rat_cli::add_encoder_flags(app, o.encoder);
   app.add_flag("--rebuild", o.rebuild, "Discard an existing cache of this backend and precision and start over");
   app.add_option("--limit", o.limit, "Encode at most N more frames (then stop; run again to go on)")
       ->check(CLI::NonNegativeNumber);

@@ -1,8 +1,10 @@
 // oneDNN trunk vs OpenCV dnn (the reference) on the committed test images: fp32 within 1e-5 relative L2,
-// bf16 within 2e-2 (CPUs with native bf16 only), int8 within 6e-2 (calibrated on the same committed images,
-// as the shipped calibration is until the simulator's frames exist); the same frame twice is bit-identical.
+// bf16 within 2e-2 (CPUs with native bf16 only), int8 within 6e-2 calibrated on these same images, and with
+// the shipped calibration (made on simulator train frames) on the committed simulator test frames; the same
+// frame twice is bit-identical.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -28,28 +30,38 @@ class OnednnParity : public ::testing::Test {
     trunk_ = onednn_test::trunk_or_empty();
     if (!trunk_.empty()) images_ = onednn_test::test_image_paths(kMaxImages);
   }
+  static void TearDownTestSuite() { opencv_.reset(); }  // before static destruction, not during it
 
-  // OpenCV dnn's features for every image, computed on first use (not for skipped tests).
+  // OpenCV dnn's features of an image, computed on first use (not for skipped tests).
   static const std::vector<float>& reference(const std::string& path) {
-    if (reference_.empty()) {
+    auto it = reference_.find(path);
+    if (it != reference_.end()) return it->second;
+    if (!opencv_) {
       EncoderOptions options;
       options.trunk_path = trunk_;
       options.backend = Backend::opencv;
       options.precision = Precision::fp32;
       options.threads = kThreads;
-      std::unique_ptr<FrameEncoder> opencv;
-      const Status st = FrameEncoder::open(options, opencv);
+      const Status st = FrameEncoder::open(options, opencv_);
       EXPECT_TRUE(st.ok()) << st.message();
-      for (const std::string& p : images_) {
-        std::vector<float> f(kFeatureCount, 0.f);
-        if (opencv) {
-          const Status e = opencv->encode(onednn_test::read_image(p), f.data());
-          EXPECT_TRUE(e.ok()) << p << ": " << e.message();
-        }
-        reference_[p] = std::move(f);
-      }
     }
-    return reference_.at(path);
+    std::vector<float> f(kFeatureCount, 0.f);
+    if (opencv_) {
+      const Status e = opencv_->encode(onednn_test::read_image(path), f.data());
+      EXPECT_TRUE(e.ok()) << path << ": " << e.message();
+    }
+    return reference_[path] = std::move(f);
+  }
+
+  // The simulator's frames committed for the shipped model's regression test (test split, tests/model/frames).
+  static std::vector<std::string> simulator_frames() {
+    namespace fs = std::filesystem;
+    std::vector<std::string> paths;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(fs::path(H2RAT_SOURCE_DIR) / "tests" / "model" / "frames", ec))
+      if (e.path().extension() == ".png") paths.push_back(e.path().string());
+    std::sort(paths.begin(), paths.end());
+    return paths;
   }
 
   void SetUp() override {
@@ -69,9 +81,14 @@ class OnednnParity : public ::testing::Test {
     return encoder;
   }
 
-  // Encodes every image and checks the relative L2 against OpenCV dnn's features.
+  // Encodes every image (the committed test images unless told) and checks the relative L2 against
+  // OpenCV dnn's features.
   static void expect_close_to_opencv(FrameEncoder& encoder, double tolerance) {
-    for (const std::string& path : images_) {
+    expect_close_to_opencv(encoder, tolerance, images_);
+  }
+  static void expect_close_to_opencv(FrameEncoder& encoder, double tolerance,
+                                     const std::vector<std::string>& images) {
+    for (const std::string& path : images) {
       std::vector<float> f(kFeatureCount, -1.f);
       const Status st = encoder.encode(onednn_test::read_image(path), f.data());
       ASSERT_TRUE(st.ok()) << path << ": " << st.message();
@@ -85,10 +102,12 @@ class OnednnParity : public ::testing::Test {
   static std::string trunk_;
   static std::vector<std::string> images_;
   static std::map<std::string, std::vector<float>> reference_;
+  static std::unique_ptr<FrameEncoder> opencv_;
 };
 std::string OnednnParity::trunk_;
 std::vector<std::string> OnednnParity::images_;
 std::map<std::string, std::vector<float>> OnednnParity::reference_;
+std::unique_ptr<FrameEncoder> OnednnParity::opencv_;
 
 TEST_F(OnednnParity, Fp32MatchesOpenCvDnn) {
   auto encoder = open(Precision::fp32, trunk_);
@@ -135,6 +154,21 @@ TEST_F(OnednnParity, Int8WithinSixPercent) {
   expect_close_to_opencv(*encoder, 6e-2);
   encoder.reset();
   fs::remove_all(dir);
+}
+
+// The calibration file users run (third_party_weights/, calibrated on simulator frames of the train split), on
+// the committed simulator frames of the test split: frames like those it was made for, none of them among
+// its own. (On the committed test images above, which are not camera frames, it is not held to 6e-2: flat
+// saturated synthetic colours, shapes.png, go past its clips; docs/benchmarks.md has the figures.)
+TEST_F(OnednnParity, Int8WithTheShippedCalibrationWithinSixPercent) {
+  if (!std::filesystem::exists(onednn::int8_calibration_path(trunk_)))
+    GTEST_SKIP() << "no calibration file beside " << trunk_ << " (the shipped one is beside the committed trunk)";
+  const std::vector<std::string> frames = simulator_frames();
+  ASSERT_FALSE(frames.empty()) << "no committed simulator frames under tests/model/frames";
+  auto encoder = open(Precision::int8, trunk_);
+  ASSERT_TRUE(encoder);
+  EXPECT_EQ(encoder->info().precision, Precision::int8);
+  expect_close_to_opencv(*encoder, 6e-2, frames);
 }
 
 TEST_F(OnednnParity, SameFrameTwiceGivesIdenticalFeatures) {

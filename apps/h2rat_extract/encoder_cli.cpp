@@ -1,0 +1,51 @@
+#include "encoder_cli.h"
+
+#include <cstdio>
+
+#include <opencv2/imgcodecs.hpp>
+
+namespace h2rat_cli {
+
+using h2rat::Status;
+using h2rat::StatusCode;
+
+void add_encoder_flags(CLI::App& app, EncoderFlags& flags) {
+  app.add_option("--trunk", flags.trunk, "The VGG16 trunk ONNX (default: $H2RAT_TRUNK, then third_party_weights/)");
+  app.add_option("--backend", flags.backend, "Trunk backend: auto, opencv or onednn")
+      ->check(CLI::IsMember({"auto", "opencv", "onednn"}));
+  app.add_option("--precision", flags.precision, "Trunk precision: auto, fp32, bf16 or int8")
+      ->check(CLI::IsMember({"auto", "fp32", "bf16", "int8"}));
+  app.add_option("--threads", flags.threads, "Threads for the trunk (0 = all cores)")->check(CLI::NonNegativeNumber);
+}
+
+Status open_encoder(const EncoderFlags& flags, std::unique_ptr<h2rat::FrameEncoder>& out) noexcept {
+  h2rat::EncoderOptions eo;
+  eo.trunk_path = flags.trunk;
+  eo.threads = flags.threads;
+  if (!h2rat::parse_backend(flags.backend, eo.backend))
+    return Status::Error(StatusCode::invalid_argument, "unknown backend '%s' (auto, opencv or onednn)",
+                         flags.backend.c_str());
+  if (!h2rat::parse_precision(flags.precision, eo.precision))
+    return Status::Error(StatusCode::invalid_argument, "unknown precision '%s' (auto, fp32, bf16 or int8)",
+                         flags.precision.c_str());
+  return h2rat::FrameEncoder::open(eo, out);
+}
+
+Status read_frame(const std::string& path, cv::Mat& image) noexcept {
+  try {
+    image = cv::imread(path, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    return Status::Error(StatusCode::bad_image, "%s: %s", path.c_str(), e.err.c_str());
+  } catch (const std::exception& e) {
+    return Status::Error(StatusCode::bad_image, "%s: %s", path.c_str(), e.what());
+  }
+  if (image.empty()) return Status::Error(StatusCode::bad_image, "%s: missing or not an image", path.c_str());
+  return Status::Ok();
+}
+
+int report_failure(const char* program, const Status& s) {
+  std::fprintf(stderr, "%s: %s\n", program, s.message());
+  return s.code() == StatusCode::invalid_argument || s.code() == StatusCode::not_found ? 2 : 1;
+}
+
+}  // namespace h2rat_cli

@@ -1,0 +1,39 @@
+// What h2rat_extract and h2rat_eval share about running the trunk: the encoder flags (--trunk, --backend,
+// --precision, --threads), opening the FrameEncoder they ask for, reading a frame file, and reporting a
+// failed Status as the exit code both tools document. One copy, so the two tools cannot drift apart.
+// Built as the static library h2rat_encoder_cli (apps/h2rat_extract/CMakeLists.txt); not part of libh2rat.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <opencv2/core.hpp>
+
+#include "h2rat/status.h"
+#include "h2rat/vision.h"
+
+namespace h2rat_cli {
+
+struct EncoderFlags {
+  std::string trunk, backend = "auto", precision = "auto";
+  int threads = 0;
+  // Whether --backend or --precision names something other than auto.
+  bool explicit_choice() const { return backend != "auto" || precision != "auto"; }
+};
+
+// Adds --trunk, --backend, --precision and --threads to `app`, writing into `flags`.
+void add_encoder_flags(CLI::App& app, EncoderFlags& flags);
+
+// FrameEncoder::open with what the flags ask for.
+h2rat::Status open_encoder(const EncoderFlags& flags, std::unique_ptr<h2rat::FrameEncoder>& out) noexcept;
+
+// cv::imread of a frame file, as it is (IMREAD_UNCHANGED: the encoder handles depth and channels).
+// bad_image naming the path when it is missing, unreadable or not an image.
+h2rat::Status read_frame(const std::string& path, cv::Mat& image) noexcept;
+
+// Prints "<program>: <message>" on stderr; returns 2 when the input is wrong (fix the data or the command:
+// invalid_argument, not_found), else 1.
+int report_failure(const char* program, const h2rat::Status& s);
+
+}  // namespace h2rat_cli
