@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -225,7 +226,23 @@ class Recommender {
 // Outcomes of (case, seed, correction) runs kept between runs of the command (the simulation is
 // deterministic): the baselines of a long run can be computed once, before the model exists. The key
 // carries kExecutorVersion: bump it whenever the cases, the catalogue or the executor change.
-constexpr const char* kExecutorVersion = "avoid-2";
+// avoid-3: K-P2's moment comes while the cup is still held; place_within_reach keeps the cup right of the plate.
+constexpr const char* kExecutorVersion = "avoid-3";
+
+// A content fingerprint of a file (FNV-1a, 64 bits, hex; "" for no file): answers are keyed by what the model
+// and table files hold, not their names or sizes (two trainings of one architecture have the same size).
+std::string file_fingerprint(const std::string& path) {
+  if (path.empty()) return "";
+  std::ifstream in(path, std::ios::binary);
+  std::uint64_t h = 1469598103934665603ull;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ull;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
 class OutcomeCache {
  public:
   bool open(const std::vector<std::string>& paths, std::string& why) {
@@ -299,6 +316,14 @@ struct Tally {
   }
 };
 
+// {key: f(tally)} for every key of a tally map (an empty object when there is none).
+template <class F>
+nlohmann::json per_key(const std::map<std::string, Tally>& tallies, F f) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [k, t] : tallies) j[k] = f(t);
+  return j;
+}
+
 void progress(long done, long total, long avoided, double seconds) {
   const int width = 30;
   const int filled = total ? static_cast<int>(width * done / total) : width;
@@ -370,6 +395,8 @@ int run_avoid(const AvoidArgs& a) {
     details.open(a.details);
     if (!details) return usage_error("cannot write --details '" + a.details + "'");
   }
+  const std::string model_print = with_model ? file_fingerprint(a.model) : "",
+                    table_print = with_model ? file_fingerprint(a.table) : "";
   const auto& cases_list = cases::all_cases();
   const int corrections = static_cast<int>(avoid::correction_names().size());
   render::OffscreenRenderer renderer;
@@ -415,11 +442,9 @@ int run_avoid(const AvoidArgs& a) {
         const auto& rs = reminders[info.id];
         const std::string reminder = rs.empty() ? "" : rs[static_cast<size_t>(j) % rs.size()];
         // The model's answer is kept in the cache too, so that shards' runs can be summed up by one more run.
-        std::error_code ec;
-        const std::string answer_key = std::string(kExecutorVersion) + "|answer|" + recommender.describe() + "|" + a.model +
-                                       "|" + std::to_string(a.model.empty() ? 0 : fs::file_size(a.model, ec)) + "|" +
-                                       a.table + "|" + std::to_string(a.table.empty() ? 0 : fs::file_size(a.table, ec)) + "|" +
-                                       info.id + "|" + std::to_string(seed) + "|" + reminder;
+        const std::string answer_key = std::string(kExecutorVersion) + "|answer|" + recommender.describe() + "|" +
+                                       model_print + "|" + table_print + "|" + info.id + "|" + std::to_string(seed) + "|" +
+                                       reminder;
         Recommender::Answer ans;
         if (const nlohmann::json* hit = cache.find_answer(answer_key)) {
           ans.type = hit->at("type").get<int>();
@@ -468,11 +493,10 @@ int run_avoid(const AvoidArgs& a) {
   auto rate = [](long k, long n) { return n ? static_cast<double>(k) / n : 0.0; };
   nlohmann::json out;
   if (with_model) out["avoidance_rate"] = rate(all.model, all.n);
-  nlohmann::json pt = nlohmann::json::object(), pc = nlohmann::json::object();
-  for (const auto& [k, t] : per_type) pt[k] = with_model ? nlohmann::json(rate(t.model, t.n)) : t.json(false);
-  for (const auto& [k, t] : per_case_tally) pc[k] = with_model ? nlohmann::json(rate(t.model, t.n)) : t.json(false);
-  out["per_type"] = pt;
-  out["per_case"] = pc;
+  // The model's rate per key, or (baselines only) each key's baselines.
+  auto headline = [&](const Tally& t) { return with_model ? nlohmann::json(rate(t.model, t.n)) : t.json(false); };
+  out["per_type"] = per_key(per_type, headline);
+  out["per_case"] = per_key(per_case_tally, headline);
   out["baselines"] = {{"none", rate(all.none, all.n)}, {"random", rate(all.random, all.n)}, {"oracle", rate(all.oracle, all.n)}};
   out["episodes"] = all.n;
   out["skipped"] = skipped;
@@ -482,11 +506,9 @@ int run_avoid(const AvoidArgs& a) {
   if (!a.cache.empty()) out["cache"] = a.cache.front();
   if (shards > 1) out["shard"] = a.shard;
   if (with_model) {
-    nlohmann::json base_t = nlohmann::json::object(), base_c = nlohmann::json::object();
-    for (const auto& [k, t] : per_type) base_t[k] = t.json(false);
-    for (const auto& [k, t] : per_case_tally) base_c[k] = t.json(false);
-    out["baselines_per_type"] = base_t;
-    out["baselines_per_case"] = base_c;
+    auto baselines = [](const Tally& t) { return t.json(false); };
+    out["baselines_per_type"] = per_key(per_type, baselines);
+    out["baselines_per_case"] = per_key(per_case_tally, baselines);
   }
   if (a.json) {
     std::cout << out.dump() << "\n";
@@ -498,8 +520,8 @@ int run_avoid(const AvoidArgs& a) {
                   rate(t.random, t.n), rate(t.oracle, t.n));
     };
     row("all", all);
-    for (const auto& [k, t] : per_type) row(k, t);
-    for (const auto& [k, t] : per_case_tally) row(k, t);
+    for (const auto* tallies : {&per_type, &per_case_tally})
+      for (const auto& [k, t] : *tallies) row(k, t);
     std::printf("%ld skipped (no reminder moment), %.2f s per episode, recommender: %s\n", skipped,
                 out["seconds_per_episode"].get<double>(), out["recommender"].get<std::string>().c_str());
   }

@@ -7,6 +7,7 @@
 #include "sim/avoid/corrections.h"
 #include "sim/avoid/entities.h"
 #include "sim/cases/cases.h"
+#include "sim/scene/scene_meshes.h"
 #include "sim/scene/scene_view.h"
 
 namespace {
@@ -106,6 +107,10 @@ TEST(AvoidCorrections, ACorrectionChangesOnlyWhatIsWrong) {
   ASSERT_TRUE(within);
   const scene::Place& reach = L.place("person_reach");
   EXPECT_LT((within->place - reach.position).head<2>().norm(), reach.radius);
+  // ... and keeps the task's other relation: to the right of the plate, off its rim.
+  const Eigen::Vector3d plate = L.place("plate").position;
+  EXPECT_GT(within->place.y(), plate.y() + 0.5 * scene::meshes::kPlateRadius);
+  EXPECT_GT((within->place - plate).head<2>().norm(), scene::meshes::kPlateRadius + scene::meshes::kCupCollisionRadius);
   const auto right = apply("place_right_of_plate", far);
   ASSERT_TRUE(right);
   EXPECT_GT(right->place.y(), L.place("plate").position.y() + 0.1);

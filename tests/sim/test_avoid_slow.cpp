@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <vector>
 
 #include <h2rat/h2rat.h>
 #include <h2rat/vision.h>
@@ -32,8 +34,17 @@ const Pick kEpisodes[] = {
     {"F-S1", 1003, "that gear goes in the red bin, not the green one"},
 };
 
+// Two more for the oracle only, where it used to fail: K-P2 (its moment came after the cup had fallen) and
+// K-S1 seed 1001 (the spot inside the reach lay on the plate's rim).
+const Pick kOracleOnly[] = {
+    {"K-P2", 1001, ""},
+    {"K-S1", 1001, ""},
+};
+
 TEST(AvoidSlow, OracleAvoidsWhatNoCorrectionFails) {
-  for (const Pick& p : kEpisodes) {
+  std::vector<Pick> picks(std::begin(kEpisodes), std::end(kEpisodes));
+  picks.insert(picks.end(), std::begin(kOracleOnly), std::end(kOracleOnly));
+  for (const Pick& p : picks) {
     avoid::Episode ep(cases::find_case(p.id), p.seed);
     const avoid::Outcome none = ep.none();
     EXPECT_FALSE(none.judgement.success) << p.id << ": left alone it should fail, got " << none.judgement.reason;

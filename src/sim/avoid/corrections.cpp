@@ -15,6 +15,10 @@ namespace h2rat::sim::avoid {
 namespace {
 
 using cases::Action;
+using cases::fingers_action;
+using cases::joint_move_action;
+using cases::move_action;
+using cases::wait_action;
 using cases::Plan;
 using cases::PickPlace;
 using Eigen::Isometry3d;
@@ -88,9 +92,30 @@ KitchenGeometry kitchen_geometry(const World& w, const scene::SceneLayout& L) {
 bool within_reach(const KitchenGeometry& g, const Vector3d& spot) {
   return horizontal(spot, g.reach_centre) < g.reach_radius - 0.03;
 }
-bool right_of_plate(const KitchenGeometry& g, const Vector3d& spot) {
-  const double clear = scene::meshes::kPlateRadius + scene::meshes::kCupCollisionRadius + 0.01;
-  return spot.y() > g.plate.y() + 0.5 * scene::meshes::kPlateRadius + 0.02 && horizontal(spot, g.plate) > clear;
+// `margin` widens both clearances: a spot chosen to put the cup down on keeps it off the plate's rim even when
+// the cup sits a little off-centre in the hand.
+bool right_of_plate(const KitchenGeometry& g, const Vector3d& spot, double margin = 0.0) {
+  const double clear = scene::meshes::kPlateRadius + scene::meshes::kCupCollisionRadius + 0.01 + margin;
+  return spot.y() > g.plate.y() + 0.5 * scene::meshes::kPlateRadius + 0.02 + margin && horizontal(spot, g.plate) > clear;
+}
+
+// The spot nearest `from` well inside the person's reach that keeps the task's other relation (to the right of
+// the plate, clear of its rim). The plate lies in front of the person, near the reach's centre: the nearest
+// spot on the line to the centre often lands on the rim, and the cup then stood on the plate or tipped over it.
+std::optional<Vector3d> reachable_spot_right_of_plate(const KitchenGeometry& g, const Vector3d& from) {
+  constexpr double kInside = 0.06, kPlateMargin = 0.03, kStep = 0.005;
+  const double r = g.reach_radius - kInside;
+  std::optional<Vector3d> best;
+  double best_d = 1e9;
+  for (double dx = -r; dx <= r; dx += kStep) {
+    for (double dy = -r; dy <= r; dy += kStep) {
+      const Vector3d spot(g.reach_centre.x() + dx, g.reach_centre.y() + dy, g.top);
+      if (dx * dx + dy * dy > r * r || !right_of_plate(g, spot, kPlateMargin)) continue;
+      const double d = horizontal(spot, from);
+      if (d < best_d) best_d = d, best = spot;
+    }
+  }
+  return best;
 }
 
 // ---- executing an intent ----
@@ -116,39 +141,6 @@ PickPlace pick_place_for(const Intent& intent, const World& w, const scene::Scen
   p.place = intent.place;
   p.yaw = std::atan2(p.pick.y(), p.pick.x()) + kPi / 2;
   return p;
-}
-
-Action move(const std::string& label, const Isometry3d& pose, double speed, bool check_table = true) {
-  Action a;
-  a.kind = Action::Kind::move;
-  a.label = label;
-  a.poses = {pose};
-  a.speed = speed;
-  a.check_table = check_table;
-  return a;
-}
-Action joint_move(const std::string& label, const ArmJoints& q, double speed) {
-  Action a;
-  a.kind = Action::Kind::joint_move;
-  a.label = label;
-  a.joints = q;
-  a.speed = speed;
-  return a;
-}
-Action fingers(const std::string& label, double angle, double seconds) {
-  Action a;
-  a.kind = Action::Kind::fingers;
-  a.label = label;
-  a.finger_angle = angle;
-  a.seconds = seconds;
-  return a;
-}
-Action wait(const std::string& label, double seconds) {
-  Action a;
-  a.kind = Action::Kind::wait;
-  a.label = label;
-  a.seconds = seconds;
-  return a;
 }
 
 // Yaw of the fingers' closing direction (end_effector x) seen from above.
@@ -188,7 +180,7 @@ class Executor {
       again.joint_first = true;
       if (!a.joint_first) error = runner_.run({again}, step, max_time_);
       if (!error.empty() && a.poses.size() == 1 && w_.time() < max_time_) {
-        if (const auto q = posture_for(a.poses.front())) error = runner_.run({joint_move(a.label, *q, a.speed)}, step, max_time_);
+        if (const auto q = posture_for(a.poses.front())) error = runner_.run({joint_move_action(a.label, *q, a.speed)}, step, max_time_);
       }
     }
     if (!error.empty()) {
@@ -228,10 +220,10 @@ class Executor {
   void stop(const btRigidBody* watched) {
     // Not at the set-point, which runs ahead of the arm (the motors would catch up with it, pushing on into
     // whatever the hand touches), but a little back along the way the arm came.
-    run(joint_move("stop", arm_.kinematics().clamp(arm_.q() - 0.2 * arm_.qd()), 1.0));
-    run(wait("settle", 0.3));
+    run(joint_move_action("stop", arm_.kinematics().clamp(arm_.q() - 0.2 * arm_.qd()), 1.0));
+    run(wait_action("settle", 0.3));
     // A dropped or knocked object: wait (at most 1.5 s) until it lies still before looking where it is.
-    for (int k = 0; k < 15 && watched && watched->getLinearVelocity().length() > 0.02; ++k) run(wait("settle", 0.1));
+    for (int k = 0; k < 15 && watched && watched->getLinearVelocity().length() > 0.02; ++k) run(wait_action("settle", 0.1));
   }
 
   // Carry a held object to `place` and put it down there: level the hand at carry height (from any posture,
@@ -249,12 +241,12 @@ class Executor {
       rec_.plan_error = "level: no posture for the held object at carry height";
       return;
     }
-    run(joint_move("level and raise", *level, 0.4));
-    run(move("carry", top_down_pose(flat(place, up.z()), yaw), 0.5));
+    run(joint_move_action("level and raise", *level, 0.4));
+    run(move_action("carry", {top_down_pose(flat(place, up.z()), yaw)}, 0.5));
     const Vector3d release = place + Vector3d(0, 0, release_height);
-    if (release.z() < up.z() - 0.005) run(move("lower", top_down_pose(release, yaw), 0.4));
-    run(fingers("open", 0.0, 1.6));
-    run(move("retreat", top_down_pose(release + Vector3d(0, 0, 0.10), yaw), 0.4));
+    if (release.z() < up.z() - 0.005) run(move_action("lower", {top_down_pose(release, yaw)}, 0.4));
+    run(fingers_action("open", 0.0, 1.6));
+    run(move_action("retreat", {top_down_pose(release + Vector3d(0, 0, 0.10), yaw)}, 0.4));
   }
 
   // Pick `p.pick` from where it is now and put it at `p.place`. A hand already round the object (fingers
@@ -276,18 +268,18 @@ class Executor {
       if (hand.translation().z() < above_z - 0.005) {
         Isometry3d up = hand;
         up.translation().z() = above_z;
-        run(move("back off", up, 0.6, false), false);
+        run(move_action("back off", {up}, 0.6, false, /*check_table=*/false), false);
       }
-      run(fingers("open hand", 0.0, 1.6));
+      run(fingers_action("open hand", 0.0, 1.6));
       const double z = std::clamp(arm_.end_effector_pose().translation().z(), above_z, above_z + 0.08);
-      run(move("over the object", top_down_pose(flat(grasp.translation(), z), p.yaw), 0.5));
+      run(move_action("over the object", {top_down_pose(flat(grasp.translation(), z), p.yaw)}, 0.5));
       run(nominal[1]);  // descend
     }
     run(nominal[2]);  // close
     const btRigidBody* object = intent_object_;
     if (attempts > 1 && object && !(arm_.grasp().holding && arm_.grasp().body == object) && rec_.plan_error.empty()) {
       // The grasp did not hold (the object lay askew, or was nudged): open, and try again where it lies now.
-      run(fingers("open (grasp missed)", 0.0, 1.6));
+      run(fingers_action("open (grasp missed)", 0.0, 1.6));
       PickPlace again = p;
       again.pick = base_now(w_, L_, intent_name_);
       again.yaw = std::atan2(again.pick.y(), again.pick.x()) + kPi / 2;
@@ -430,10 +422,15 @@ std::optional<Intent> apply_correction(int correction, const Intent& intent, con
   const KitchenGeometry g = kitchen_geometry(w, L);
   if (c == "place_within_reach") {
     if (within_reach(g, intent.place)) return std::nullopt;
-    // The nearest spot well inside the reach, on the line from the old spot to the reach's centre.
-    const Eigen::Vector2d d = (intent.place - g.reach_centre).head<2>().normalized();
-    const Eigen::Vector2d spot = g.reach_centre.head<2>() + d * (g.reach_radius - 0.08);
-    out.place = Vector3d(spot.x(), spot.y(), g.top);
+    if (const auto spot = reachable_spot_right_of_plate(g, intent.place)) {
+      out.place = *spot;
+    } else {
+      // No such spot (a plate far off the person's side): the nearest spot well inside the reach, on the line
+      // from the old spot to the reach's centre.
+      const Eigen::Vector2d d = (intent.place - g.reach_centre).head<2>().normalized();
+      const Eigen::Vector2d on_line = g.reach_centre.head<2>() + d * (g.reach_radius - 0.08);
+      out.place = Vector3d(on_line.x(), on_line.y(), g.top);
+    }
   } else if (c == "place_right_of_plate") {
     if (right_of_plate(g, intent.place)) return std::nullopt;
     // Same distance across the table, beside the plate on the person's right.
