@@ -57,8 +57,10 @@ cmake --build "$tmp/consumer" > "$tmp/build.log" || { cat "$tmp/build.log"; exit
 echo "== pkg-config consumer"
 export PKG_CONFIG_PATH=$libdir/pkgconfig
 pkg-config --modversion h2rat
-# shellcheck disable=SC2046
-c++ -std=c++17 -o "$tmp/pc_consumer" "$src/tests/install/consumer/main.cpp" $(pkg-config --cflags --libs h2rat) \
-    -Wl,-rpath,"$libdir"
+# CXXFLAGS/LDFLAGS as a user's build would pass them (tools/sanitize.sh sets them: a consumer of the
+# sanitized libh2rat must link the sanitizer runtimes too, as the CMake consumer above does by reading them).
+# shellcheck disable=SC2046,SC2086
+c++ -std=c++17 ${CXXFLAGS:-} -o "$tmp/pc_consumer" "$src/tests/install/consumer/main.cpp" \
+    $(pkg-config --cflags --libs h2rat) ${LDFLAGS:-} -Wl,-rpath,"$libdir"
 "$tmp/pc_consumer" "$model"
 echo "install test: ok"
