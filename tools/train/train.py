@@ -58,6 +58,10 @@ def parse_args(argv):
     ap.add_argument("--feature-dropout", type=float, default=0.0,
                     help="dropout on the pool5 features during training (0 = off): the attention overfits the "
                          "training frames long before the type does, and this is the cheapest regulariser")
+    ap.add_argument("--plateau-decay", type=float, default=1.0,
+                    help="multiply the learning rate by this when the validation loss has not improved for two "
+                         "epochs (1 = constant rate): at a fixed 2e-3 the validation loss swings by 0.1 between "
+                         "epochs late in training")
     ap.add_argument("--border", type=int, default=0, help="border ring stored as the model's default (0 = off)")
     ap.add_argument("--val-fraction", type=float, default=0.15, help="part of the train split held out")
     ap.add_argument("--per-sample", type=int, default=dataset.DEFAULT_PER_SAMPLE,
@@ -69,6 +73,8 @@ def parse_args(argv):
     args = ap.parse_args(argv)
     if args.epochs < 1 or args.patience < 1 or args.batch < 1 or not 0 < args.val_fraction < 1:
         ap.error("epochs, patience and batch must be >= 1 and val-fraction in (0, 1)")
+    if not 0 < args.plateau_decay <= 1:
+        ap.error("--plateau-decay must be in (0, 1]")
     if not 0 <= args.feature_dropout < 1:
         ap.error("--feature-dropout must be in [0, 1)")
     return args
@@ -330,6 +336,10 @@ def train(args):
             best_state = {k: t.detach().clone() for k, t in net.state_dict().items()}
         else:
             stale += 1
+            if args.plateau_decay < 1 and stale % 2 == 0:
+                for group in optimiser.param_groups:
+                    group["lr"] *= args.plateau_decay
+                print(f"train.py: learning rate now {optimiser.param_groups[0]['lr']:.2e}", file=sys.stderr)
             if stale >= args.patience:
                 print(f"train.py: no better validation loss for {args.patience} epochs; stopping", file=sys.stderr)
                 break
@@ -358,7 +368,7 @@ def train(args):
             "optimiser": "Adam", "lr": args.lr, "weight_decay": args.weight_decay, "batch": args.batch,
             "epochs_max": args.epochs, "patience": args.patience, "best_epoch": best_epoch,
             "epochs_run": len(history), "word_dropout": args.word_dropout,
-            "feature_dropout": args.feature_dropout, "min_count": args.min_count,
+            "feature_dropout": args.feature_dropout, "plateau_decay": args.plateau_decay, "min_count": args.min_count,
             "val_fraction": args.val_fraction, "seed": args.seed, "threads": args.threads,
             "border": args.border, "feature_rms": round(rms, 4), "torch": torch.__version__, "seconds": round(seconds, 1)}),
         "training.metrics": json.dumps({"validation": {k: round(x, 5) for k, x in final_val.items()}}),
