@@ -10,6 +10,7 @@
 #include "h2rat/vision.h"
 #include "onednn_test_support.h"
 #include "vision/onednn/int8_calibration.h"
+#include "vision/onednn/onednn_trunk.h"
 #include "vision/onednn/vgg16_graph.h"
 #include "vision/onednn/vgg16_weights.h"
 
@@ -117,14 +118,62 @@ class OnednnWithTrunk : public ::testing::Test {
   std::string trunk_;
 };
 
-TEST_F(OnednnWithTrunk, AutoPicksBf16OnlyWhereNative) {
+// auto's rule on every kind of CPU oneDNN can report, whatever this machine is.
+TEST(OnednnAuto, PicksInt8WithVnniThenBf16ThenFp32) {
+  auto cpu = [](const char* isa, bool bf16, bool vnni) {
+    onednn::CpuCapabilities c;
+    c.isa = isa;
+    c.native_bf16 = bf16;
+    c.int8_vnni = vnni;
+    return c;
+  };
+  using onednn::GraphPrecision;
+  for (bool calibrated : {false, true}) {
+    EXPECT_EQ(onednn::auto_graph_precision(cpu("avx2", false, false), calibrated), GraphPrecision::fp32);
+    EXPECT_EQ(onednn::auto_graph_precision(cpu("avx512_core", false, false), calibrated), GraphPrecision::fp32);
+  }
+  EXPECT_EQ(onednn::auto_graph_precision(cpu("avx2_vnni", false, true), true), GraphPrecision::int8);
+  EXPECT_EQ(onednn::auto_graph_precision(cpu("avx512_core_vnni", false, true), true), GraphPrecision::int8);
+  EXPECT_EQ(onednn::auto_graph_precision(cpu("avx512_core_bf16", true, true), true), GraphPrecision::int8);
+  EXPECT_EQ(onednn::auto_graph_precision(cpu("avx512_core_amx", true, true), true), GraphPrecision::int8);
+  // Without a calibration file: the next choice.
+  EXPECT_EQ(onednn::auto_graph_precision(cpu("avx512_core_vnni", false, true), false), GraphPrecision::fp32);
+  EXPECT_EQ(onednn::auto_graph_precision(cpu("avx512_core_amx", true, true), false), GraphPrecision::bf16);
+}
+
+TEST(OnednnCpu, VnniComesWithEveryBf16Isa) {
+  const onednn::CpuCapabilities c = onednn::cpu_capabilities();
+  if (c.native_bf16) {
+    EXPECT_TRUE(c.int8_vnni) << c.isa;
+  }
+}
+
+TEST_F(OnednnWithTrunk, AutoPicksWhatThisCpuRunsFastest) {
   std::unique_ptr<FrameEncoder> encoder;
   const Status st = open_onednn(Precision::auto_select, trunk_, encoder);
   ASSERT_TRUE(st.ok()) << st.message();
-  const bool bf16 = onednn::cpu_capabilities().native_bf16;
-  EXPECT_EQ(encoder->info().precision, bf16 ? Precision::bf16 : Precision::fp32);
+  const onednn::CpuCapabilities cpu = onednn::cpu_capabilities();
+  onednn::Int8Calibration calibration;
+  const bool calibrated = onednn::read_int8_calibration(onednn::int8_calibration_path(trunk_),
+                                                        encoder->info().trunk_sha256, calibration).ok();
+  const Precision expected = cpu.int8_vnni && calibrated ? Precision::int8
+                             : cpu.native_bf16           ? Precision::bf16
+                                                         : Precision::fp32;
+  EXPECT_EQ(encoder->info().precision, expected) << cpu.isa;
   EXPECT_EQ(encoder->info().backend, Backend::onednn);
   EXPECT_FALSE(encoder->info().trunk_sha256.empty());
+}
+
+TEST_F(OnednnWithTrunk, AutoWithoutCalibrationNeverPicksInt8) {
+  const fs::path dir = scratch_dir("autonocalib");
+  const fs::path trunk = dir / "vgg16-trunk.onnx";
+  fs::create_symlink(fs::absolute(trunk_), trunk);
+  fs::create_symlink(fs::absolute(trunk_ + ".manifest.json"), trunk.string() + ".manifest.json");
+  std::unique_ptr<FrameEncoder> encoder;
+  const Status st = open_onednn(Precision::auto_select, trunk.string(), encoder);
+  ASSERT_TRUE(st.ok()) << st.message();
+  EXPECT_EQ(encoder->info().precision, onednn::cpu_capabilities().native_bf16 ? Precision::bf16 : Precision::fp32);
+  fs::remove_all(dir);
 }
 
 TEST_F(OnednnWithTrunk, Bf16IsRefusedWithoutNativeSupport) {

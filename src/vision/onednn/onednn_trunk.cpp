@@ -2,6 +2,8 @@
 // graph's input buffer, then the fused VGG16 chain writes the caller's feature array.
 #include "vision/onednn/onednn_trunk.h"
 
+#include <cstdio>
+
 #include "vision/onednn/int8_calibration.h"
 #include "vision/onednn/vgg16_graph.h"
 #include "vision/onednn/vgg16_weights.h"
@@ -32,16 +34,10 @@ class OnednnFrameEncoder final : public FrameEncoder {
   EncoderInfo info_;
 };
 
-// auto: the fastest precision this CPU runs natively whose accuracy is accepted. bf16 (7e-3 relative L2 on
-// pool5) where the CPU has bf16 dot products; otherwise fp32. int8 is faster still but is not an auto choice
-// until h2rat_eval has shown its type/attention accuracy within one point of fp32 (docs/benchmarks.md).
-GraphPrecision auto_precision(const onednn::CpuCapabilities& cpu) {
-  return cpu.native_bf16 ? GraphPrecision::bf16 : GraphPrecision::fp32;
-}
-
+// An explicit precision. bf16 without native support is refused rather than emulated (many times slower).
 Status to_graph_precision(Precision requested, const onednn::CpuCapabilities& cpu, GraphPrecision& out) {
   switch (requested) {
-    case Precision::auto_select: out = auto_precision(cpu); return Status::Ok();
+    case Precision::auto_select: return Status::Error(StatusCode::internal, "auto is resolved by choose_auto");
     case Precision::fp32: out = GraphPrecision::fp32; return Status::Ok();
     case Precision::int8: out = GraphPrecision::int8; return Status::Ok();
     case Precision::bf16:
@@ -54,6 +50,26 @@ Status to_graph_precision(Precision requested, const onednn::CpuCapabilities& cp
       return Status::Ok();
   }
   return Status::Error(StatusCode::invalid_argument, "unknown precision %d", static_cast<int>(requested));
+}
+
+Status read_calibration(const TrunkManifest& manifest, onednn::Int8Calibration& calibration) {
+  return onednn::read_int8_calibration(onednn::int8_calibration_path(manifest.trunk_path), manifest.sha256,
+                                       calibration);
+}
+
+// auto reads the calibration file only where it would pick int8. Without a file (a trunk of one's own that
+// was never calibrated) it quietly takes the next choice; a file that exists but cannot be used was made
+// for a reason, so that is said on stderr before taking the next choice.
+GraphPrecision choose_auto(const onednn::CpuCapabilities& cpu, const TrunkManifest& manifest,
+                           onednn::Int8Calibration& calibration) {
+  bool calibrated = false;
+  if (cpu.int8_vnni) {
+    const Status st = read_calibration(manifest, calibration);
+    calibrated = st.ok();
+    if (!st && st.code() != StatusCode::not_found)
+      std::fprintf(stderr, "h2rat: warning: precision auto does not use int8: %s\n", st.message());
+  }
+  return onednn::auto_graph_precision(cpu, calibrated);
 }
 
 Precision to_precision(GraphPrecision p) {
@@ -76,20 +92,37 @@ Status check_geometry(const TrunkManifest& manifest) {
 
 }  // namespace
 
+// The rule for auto: the fastest precision the CPU supports whose type and attention accuracy
+// (h2rat_eval) are within one point of fp32.
+// - int8 passes it: on 160 simulator test frames (640 pairs, the shipped model, h2rat_eval), int8 with the
+//   simulator-frame calibration scores type 0.9734 / attention 0.7363 against fp32's 0.9703 / 0.7381
+//   (+0.3 / -0.2 points; docs/benchmarks.md has the commands). That was measured on AVX2, where the weights
+//   use 7 bits; with VNNI they use 8, which only makes the weights finer. int8 is the fastest only with VNNI
+//   (vpdpbusd: 4 u8 x s8 products per 32-bit lane in one instruction; AMX tiles do more): without it, AVX2
+//   needs three instructions per 32 products and int8 runs no faster than fp32 (measured,
+//   docs/benchmarks.md), so such CPUs keep fp32.
+// - bf16 (7e-3 relative L2 on pool5 in the probe) where the CPU has native bf16 dot products. Every
+//   oneDNN ISA with bf16 also has VNNI, so bf16 is chosen only for a trunk without a calibration file.
+onednn::GraphPrecision onednn::auto_graph_precision(const CpuCapabilities& cpu, bool int8_calibrated) noexcept {
+  if (cpu.int8_vnni && int8_calibrated) return GraphPrecision::int8;
+  return cpu.native_bf16 ? GraphPrecision::bf16 : GraphPrecision::fp32;
+}
+
 Status open_onednn_trunk(const EncoderOptions& options, const TrunkManifest& manifest,
                          std::unique_ptr<FrameEncoder>& out) noexcept {
   try {
     if (Status st = check_geometry(manifest); !st) return st;
     const onednn::CpuCapabilities cpu = onednn::cpu_capabilities();
     GraphPrecision precision = GraphPrecision::fp32;
-    if (Status st = to_graph_precision(options.precision, cpu, precision); !st) return st;
-
     onednn::Int8Calibration calibration;
-    if (precision == GraphPrecision::int8) {
-      const std::string path = onednn::int8_calibration_path(manifest.trunk_path);
-      if (Status st = onednn::read_int8_calibration(path, manifest.sha256, calibration); !st)
-        return Status::Error(st.code() == StatusCode::not_found ? StatusCode::unsupported : st.code(),
-                             "int8: %s", st.message());
+    if (options.precision == Precision::auto_select) {
+      precision = choose_auto(cpu, manifest, calibration);
+    } else {
+      if (Status st = to_graph_precision(options.precision, cpu, precision); !st) return st;
+      if (precision == GraphPrecision::int8)
+        if (Status st = read_calibration(manifest, calibration); !st)
+          return Status::Error(st.code() == StatusCode::not_found ? StatusCode::unsupported : st.code(),
+                               "int8: %s", st.message());
     }
     std::vector<onednn::VggConv> convs;
     if (Status st = onednn::read_vgg16_convs(manifest.trunk_path, convs); !st) return st;
