@@ -258,11 +258,8 @@ int run(int rounds, int threads, const std::string& images_where, const std::str
   const double opencv_median = rows.front().per_frame.median();
   if (json_output) {
     nlohmann::json j;
-    j["cpu"] = machine.cpu;
-    j["simd"] = machine.simd;
+    h2rat::bench::add_machine_json(j, machine);
     j["onednn_isa"] = cpu.isa;
-    j["logical_cpus"] = machine.logical_cpus;
-    j["load_average"] = machine.load_average;
     j["threads"] = threads;
     j["frames"] = image_paths;
     j["rounds"] = rounds;

@@ -49,6 +49,14 @@ inline Machine describe_machine() {
   return m;
 }
 
+// The machine's fields of a --json report (every trunk benchmark names them the same way).
+inline void add_machine_json(nlohmann::json& j, const Machine& m) {
+  j["cpu"] = m.cpu;
+  j["simd"] = m.simd;
+  j["logical_cpus"] = m.logical_cpus;
+  j["load_average"] = m.load_average;
+}
+
 // Process CPU time (all threads): on a shared, overloaded machine wall time mostly measures the other users;
 // CPU time per frame is what the engine itself spent.
 inline double process_cpu_seconds() {

@@ -87,10 +87,7 @@ int run(int rounds, const std::vector<int>& thread_counts, const std::string& im
   };
   if (json_output) {
     nlohmann::json j;
-    j["cpu"] = machine.cpu;
-    j["simd"] = machine.simd;
-    j["logical_cpus"] = machine.logical_cpus;
-    j["load_average"] = machine.load_average;
+    h2rat::bench::add_machine_json(j, machine);
     j["frame"] = "448x448";
     j["rounds"] = rounds;
     for (const Row& r : rows) {

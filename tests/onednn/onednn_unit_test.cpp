@@ -26,6 +26,14 @@ fs::path scratch_dir(const std::string& name) {
   return dir;
 }
 
+// The trunk and its manifest linked into `dir`, without a calibration file beside them.
+fs::path uncalibrated_trunk(const fs::path& dir, const std::string& trunk) {
+  const fs::path linked = dir / "vgg16-trunk.onnx";
+  fs::create_symlink(fs::absolute(trunk), linked);
+  fs::create_symlink(fs::absolute(trunk + ".manifest.json"), linked.string() + ".manifest.json");
+  return linked;
+}
+
 Status open_onednn(Precision precision, const std::string& trunk, std::unique_ptr<FrameEncoder>& out) {
   EncoderOptions options;
   options.trunk_path = trunk;
@@ -166,9 +174,7 @@ TEST_F(OnednnWithTrunk, AutoPicksWhatThisCpuRunsFastest) {
 
 TEST_F(OnednnWithTrunk, AutoWithoutCalibrationNeverPicksInt8) {
   const fs::path dir = scratch_dir("autonocalib");
-  const fs::path trunk = dir / "vgg16-trunk.onnx";
-  fs::create_symlink(fs::absolute(trunk_), trunk);
-  fs::create_symlink(fs::absolute(trunk_ + ".manifest.json"), trunk.string() + ".manifest.json");
+  const fs::path trunk = uncalibrated_trunk(dir, trunk_);
   std::unique_ptr<FrameEncoder> encoder;
   const Status st = open_onednn(Precision::auto_select, trunk.string(), encoder);
   ASSERT_TRUE(st.ok()) << st.message();
@@ -187,9 +193,7 @@ TEST_F(OnednnWithTrunk, Bf16IsRefusedWithoutNativeSupport) {
 
 TEST_F(OnednnWithTrunk, Int8WithoutCalibrationIsUnsupported) {
   const fs::path dir = scratch_dir("nocalib");
-  const fs::path trunk = dir / "vgg16-trunk.onnx";
-  fs::create_symlink(fs::absolute(trunk_), trunk);
-  fs::create_symlink(fs::absolute(trunk_ + ".manifest.json"), trunk.string() + ".manifest.json");
+  const fs::path trunk = uncalibrated_trunk(dir, trunk_);
   std::unique_ptr<FrameEncoder> encoder;
   const Status st = open_onednn(Precision::int8, trunk.string(), encoder);
   EXPECT_EQ(st.code(), StatusCode::unsupported);

@@ -25,10 +25,7 @@ class OpenCvEncoderTest : public ::testing::Test {
   static void SetUpTestSuite() {
     trunk_ = vision_testing::require_trunk();
     if (trunk_.empty()) return;
-    EncoderOptions o;  // default trunk search, as an application would do it
-    o.backend = Backend::opencv;
-    o.threads = 2;
-    open_status_ = FrameEncoder::open(o, encoder_);
+    open_status_ = vision_testing::open_opencv_encoder("", 2, encoder_);  // default trunk search, as an app does
   }
   static void TearDownTestSuite() { encoder_.reset(); }
   void SetUp() override {
@@ -119,12 +116,8 @@ TEST_F(OpenCvEncoderTest, UnusableImagesAreErrors) {
 }
 
 TEST_F(OpenCvEncoderTest, OneThreadGivesTheSameFeatures) {
-  EncoderOptions o;
-  o.trunk_path = trunk_;
-  o.backend = Backend::opencv;
-  o.threads = 1;
   std::unique_ptr<FrameEncoder> single;
-  ASSERT_TRUE(FrameEncoder::open(o, single));
+  ASSERT_TRUE(vision_testing::open_opencv_encoder(trunk_, 1, single));
   std::vector<float> f(kFeatureCount);
   ASSERT_TRUE(single->encode(cv::imread(image_path("cup_on_table.png")), f.data()));
   EXPECT_LT(vision_testing::relative_l2(f, cup_features()), 1e-6);

@@ -35,12 +35,8 @@ TEST(InferDumpFeatures, WritesRegionMajorFloat32Npy) {
   ASSERT_TRUE(read_npy_float32(dir.file("f.npy"), shape, dumped, error)) << error;
   EXPECT_EQ(shape, (std::vector<int>{14, 14, 512}));
 
-  EncoderOptions o;
-  o.trunk_path = trunk;
-  o.backend = Backend::opencv;
-  o.threads = 2;
   std::unique_ptr<FrameEncoder> encoder;
-  ASSERT_TRUE(FrameEncoder::open(o, encoder));
+  ASSERT_TRUE(open_opencv_encoder(trunk, 2, encoder));
   std::vector<float> features(kFeatureCount);
   ASSERT_TRUE(encoder->encode(cv::imread(image, cv::IMREAD_UNCHANGED), features.data()));
   EXPECT_EQ(dumped, features);

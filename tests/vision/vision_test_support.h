@@ -10,10 +10,12 @@
 #include <functional>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "h2rat/h2rat.h"
+#include "h2rat/vision.h"
 #include "vision/trunk_manifest.h"
 
 namespace h2rat::vision_testing {
@@ -114,6 +116,15 @@ inline bool read_npy_float32(const std::string& path, std::vector<int>& shape, s
 }
 
 // ||a - b|| / ||b||.
+// An OpenCV dnn encoder of `trunk` ("" = the default search) on `threads` threads.
+inline Status open_opencv_encoder(const std::string& trunk, int threads, std::unique_ptr<FrameEncoder>& out) {
+  EncoderOptions o;
+  o.trunk_path = trunk;
+  o.backend = Backend::opencv;
+  o.threads = threads;
+  return FrameEncoder::open(o, out);
+}
+
 inline double relative_l2(const std::vector<float>& a, const std::vector<float>& b) {
   double diff = 0, norm = 0;
   for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
