@@ -13,10 +13,13 @@
 // --reminders without DIR: fresh frames of every case are rendered first by the simulator on seeds no dataset
 // of ours uses (`h2rat_sim generate --seed --fresh-seed --per-case --fresh-per-case`, run as a separate program:
 // the engine's tools never link the simulator), then scored as `DIR --split all`.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <set>
@@ -229,6 +232,61 @@ std::string find_simulator(const Options& o) {
   return "h2rat_sim";
 }
 
+// The simulator program as a file: a path with a slash as given, else the first match on $PATH ("" if none).
+std::string resolve_program(const std::string& name) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (name.find('/') != std::string::npos) return fs::is_regular_file(name, ec) ? name : "";
+  const char* path = std::getenv("PATH");
+  std::string dirs = path ? path : "";
+  for (std::size_t start = 0; start <= dirs.size();) {
+    const std::size_t end = std::min(dirs.find(':', start), dirs.size());
+    const fs::path candidate = fs::path(dirs.substr(start, end - start)) / name;
+    if (end > start && fs::is_regular_file(candidate, ec)) return candidate.string();
+    start = end + 1;
+  }
+  return "";
+}
+
+// FNV-1a 64 of a file's bytes, in hex ("" if unreadable): the identity of the simulator build that rendered
+// a fresh directory. A rebuilt simulator may render other frames for the same seeds (a case's moment rule
+// changed, say), and scoring frames left by an older build would be silently wrong.
+std::string file_fingerprint(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return "";
+  std::uint64_t h = 1469598103934665603ull;
+  std::vector<char> block(1 << 20);
+  while (f.read(block.data(), static_cast<std::streamsize>(block.size())) || f.gcount() > 0) {
+    for (std::streamsize i = 0; i < f.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(block[static_cast<std::size_t>(i)]);
+      h *= 1099511628211ull;
+    }
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+// A fresh directory made by another simulator build is emptied and re-rendered when it is our default one,
+// and refused when the user named it (we do not delete what we did not make).
+Status check_fresh_stamp(const std::string& dir, const std::string& fingerprint, bool default_dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(fs::path(dir) / "index.jsonl", ec) && !fs::exists(fs::path(dir) / "truth", ec)) return Status::Ok();
+  std::string stamped;
+  std::ifstream(fs::path(dir) / "simulator.fingerprint") >> stamped;
+  if (stamped == fingerprint) return Status::Ok();
+  if (!default_dir)
+    return Status::Error(StatusCode::invalid_argument,
+                         "--fresh-dir %s holds frames rendered by another simulator build (fingerprint '%s', this "
+                         "one '%s'): give a new --fresh-dir or remove that one",
+                         dir.c_str(), stamped.c_str(), fingerprint.c_str());
+  std::fprintf(stderr, "h2rat_eval: %s was rendered by another simulator build; rendering it anew\n", dir.c_str());
+  for (const char* name : {"frames", "truth", "features", "index.jsonl", "failures.log", "pairs.tsv", "simulator.fingerprint"})
+    fs::remove_all(fs::path(dir) / name, ec);
+  return Status::Ok();
+}
+
 // Renders frames of every case on seeds from `fresh_seed` into a dataset directory (kept and reused: generate
 // resumes) and points `o` at it. Two seeds more than `fresh_per_case` per case, and each reminder scored on at
 // most `fresh_per_case` of them: a few episodes of some cases never reach their reminder moment (generate
@@ -236,13 +294,21 @@ std::string find_simulator(const Options& o) {
 Status render_fresh_frames(Options& o) {
   namespace fs = std::filesystem;
   if (o.fresh_per_case < 1) return Status::Error(StatusCode::invalid_argument, "--fresh-per-case must be at least 1");
-  if (o.fresh_dir.empty()) {
+  const bool default_dir = o.fresh_dir.empty();
+  if (default_dir) {
     std::error_code ec;
     fs::path tmp = fs::temp_directory_path(ec);
     if (ec) tmp = "/tmp";
     o.fresh_dir = (tmp / ("h2rat-eval-fresh-" + std::to_string(o.fresh_seed) + "x" + std::to_string(o.fresh_per_case))).string();
   }
-  const std::string cmd = shell_quote(find_simulator(o)) + " generate --out " + shell_quote(o.fresh_dir) +
+  const std::string simulator = find_simulator(o);
+  const std::string fingerprint = file_fingerprint(resolve_program(simulator));
+  if (fingerprint.empty())
+    std::fprintf(stderr, "h2rat_eval: warning: cannot read %s to fingerprint it; frames already in %s are reused "
+                 "as they are\n", simulator.c_str(), o.fresh_dir.c_str());
+  else if (Status s = check_fresh_stamp(o.fresh_dir, fingerprint, default_dir); !s)
+    return s;
+  const std::string cmd = shell_quote(simulator) + " generate --out " + shell_quote(o.fresh_dir) +
                           " --per-case " + std::to_string(o.fresh_per_case + 2) + " --seed " +
                           std::to_string(o.fresh_seed) + " 1>&2";
   std::fprintf(stderr, "h2rat_eval: rendering fresh frames: %s\n", cmd.c_str());
@@ -252,6 +318,7 @@ Status render_fresh_frames(Options& o) {
   if (rc != 0 && !fs::is_regular_file(fs::path(o.fresh_dir) / "index.jsonl", ec))
     return Status::Error(StatusCode::io_error, "the simulator could not render fresh frames (%s exited with %d); "
                          "set --simulator or $H2RAT_SIM, or give a dataset directory", cmd.c_str(), rc);
+  if (!fingerprint.empty()) std::ofstream(fs::path(o.fresh_dir) / "simulator.fingerprint") << fingerprint << "\n";
   o.dir = o.fresh_dir;
   o.split = "all";
   if (o.frames_per_reminder == 0) o.frames_per_reminder = o.fresh_per_case;
@@ -440,7 +507,8 @@ int main(int argc, char** argv) {
   app.add_option("--fresh-per-case", o.fresh_per_case, "--reminders without DIR: fresh frames per case (each reminder is scored on this many)")
       ->check(CLI::Range(1, 1000));
   app.add_option("--fresh-dir", o.fresh_dir, "--reminders without DIR: where the fresh frames go (default: a "
-                 "directory in $TMPDIR named after the seed; reused)");
+                 "directory in $TMPDIR named after the seed; reused while the simulator build is the same, re-rendered "
+                 "after it changes; a named directory from another build is refused)");
   app.add_option("--simulator", o.simulator, "The h2rat_sim program for fresh frames (default: $H2RAT_SIM, then "
                  "beside h2rat_eval, then PATH)");
   app.add_flag("--allow-trunk-mismatch", o.allow_mismatch, "Evaluate even if the features come from another trunk");
