@@ -2,8 +2,8 @@
 // Writes a dataset in docs/dataset-format.md's layout: frames/<id>.png, truth/<id>.json, index.jsonl.
 // Sample k of every case uses scene seed S + k; the split is by that seed (odd k: test), never by frame.
 // Worker processes (fork, each with its own OSMesa context and worlds) take the next unclaimed sample from a
-// counter in shared memory: the cases' costs differ by up to 3x, and a fixed share (every W-th sample) gave
-// one worker all the odd cases, so that it ran alone for the last third of a 12,160-sample run. A sample is
+// counter in shared memory: the cases' costs differ, and a fixed share (every W-th sample) gave one worker all
+// the odd cases, so that it ran alone for the last 15 of 33 minutes of a 12,160-sample run. A sample is
 // complete once its truth file exists (written after its frame, renamed into place), so an interrupted run
 // picks up where it stopped. index.jsonl is rewritten from the complete samples at the end.
 #include <sys/mman.h>
