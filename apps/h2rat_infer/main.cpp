@@ -21,6 +21,7 @@
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "encoder_cli.h"
 #include "exit_codes.h"
 #include "h2rat/h2rat.h"
 #include "h2rat/vision.h"
@@ -37,10 +38,10 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 struct Options {
-  std::string image, video, reminder, model, trunk, overlay, dump_features;
-  std::string backend = "auto", precision = "auto";
+  std::string image, video, reminder, model, overlay, dump_features;
+  h2rat_cli::EncoderFlags encoder;  // --trunk, --backend, --precision, --threads (shared with h2rat_extract)
   double at = 0;
-  int frames = 1, threads = 0, border = -1;
+  int frames = 1, border = -1;
   bool json = false, batch = false, allow_trunk_mismatch = false;
   bool reminder_given = false;
 };
@@ -63,12 +64,7 @@ void add_options(CLI::App& app, Options& o) {
                  "Write the frame's pool5 features to this float32 .npy, shape (14, 14, 512), region-major");
   app.add_option("--model", o.model, "The H2R-AT model (default: $H2RAT_MODEL if set, else models/h2rat-jaco.safetensors "
                                      "here, in the source tree and in the install prefix)");
-  app.add_option("--trunk", o.trunk, "The VGG16 trunk ONNX (default: $H2RAT_TRUNK, then third_party_weights/)");
-  app.add_option("--backend", o.backend, "Trunk backend: auto, opencv or onednn")
-      ->check(CLI::IsMember({"auto", "opencv", "onednn"}));
-  app.add_option("--precision", o.precision, "Trunk precision: auto, fp32, bf16 or int8")
-      ->check(CLI::IsMember({"auto", "fp32", "bf16", "int8"}));
-  app.add_option("--threads", o.threads, "Threads for the trunk (0 = all cores)")->check(CLI::NonNegativeNumber);
+  h2rat_cli::add_encoder_flags(app, o.encoder);
   app.add_option("--border", o.border, "Suppress this ring of edge regions (0 = off; default: the model's)")
       ->check(CLI::Range(0, 6));
   app.add_flag("--allow-trunk-mismatch", o.allow_trunk_mismatch,
@@ -142,12 +138,7 @@ int load_model(const Options& o, Engine& e) {
 }
 
 int open_encoder(const Options& o, std::unique_ptr<h2rat::FrameEncoder>& encoder) {
-  h2rat::EncoderOptions eo;
-  eo.trunk_path = o.trunk;
-  eo.threads = o.threads;
-  h2rat::parse_backend(o.backend, eo.backend);  // validated by CLI11 already
-  h2rat::parse_precision(o.precision, eo.precision);
-  const h2rat::Status s = h2rat::FrameEncoder::open(eo, encoder);
+  const h2rat::Status s = h2rat_cli::open_encoder(o.encoder, encoder);
   return s ? kExitOk : fail("cannot open the trunk", s);
 }
 
