@@ -12,7 +12,7 @@
 #   3. h2rat_extract: VGG16 pool5 features of every frame with the engine's default trunk backend in fp32,
 #      cached as fp16 (2.4 GB). The slow step: ~1.25 s per frame per core, ~2 h for 12,033 frames. Resumable.
 #   4. tools/train/train.py: the head on the train split (15% of its seeds held out for early stopping),
-#      with the recipe the model card names. ~10-20 min.
+#      with the recipe the model card names. ~20 min (1,214 s for the shipped model).
 #   5. tools/train/correction_table.py: embeds the correction table of h2rat_sim correction-table (issue 9)
 #      when models/correction-table.json exists.
 #   6. h2rat_eval on the test split (and on the human development reminders when ../shared has them).
