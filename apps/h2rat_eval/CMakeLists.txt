@@ -12,6 +12,8 @@ add_executable(h2rat_eval ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 target_link_libraries(h2rat_eval PRIVATE h2rat_eval_metrics h2rat_encoder_cli h2rat_dataset h2rat CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 # Where tools/train/make_pairs.py is found when a dataset has no pairs.tsv yet ($H2RAT_TOOLS overrides).
+# src/ for vision/sha256.h: the simulator binary's fingerprint is the engine's own SHA-256.
+target_include_directories(h2rat_eval PRIVATE ${H2RAT_SOURCE_DIR}/src)
 target_compile_definitions(h2rat_eval PRIVATE H2RAT_TOOLS_DIR="${H2RAT_SOURCE_DIR}/tools")
 h2rat_target_defaults(h2rat_eval)
 install(TARGETS h2rat_eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

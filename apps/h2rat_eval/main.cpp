@@ -38,6 +38,7 @@
 #include "h2rat/vision.h"
 #include "pr_plot.h"
 #include "progress.h"
+#include "vision/sha256.h"
 
 namespace {
 
@@ -248,23 +249,13 @@ std::string resolve_program(const std::string& name) {
   return "";
 }
 
-// FNV-1a 64 of a file's bytes, in hex ("" if unreadable): the identity of the simulator build that rendered
-// a fresh directory. A rebuilt simulator may render other frames for the same seeds (a case's moment rule
-// changed, say), and scoring frames left by an older build would be silently wrong.
+// SHA-256 of a file's bytes (the engine's own, as h2rat_extract hashes frames), "" if unreadable: the identity
+// of the simulator build that rendered a fresh directory. A rebuilt simulator may render other frames for the
+// same seeds (a case's moment rule changed, say), and scoring frames left by an older build would be silently
+// wrong.
 std::string file_fingerprint(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return "";
-  std::uint64_t h = 1469598103934665603ull;
-  std::vector<char> block(1 << 20);
-  while (f.read(block.data(), static_cast<std::streamsize>(block.size())) || f.gcount() > 0) {
-    for (std::streamsize i = 0; i < f.gcount(); ++i) {
-      h ^= static_cast<unsigned char>(block[static_cast<std::size_t>(i)]);
-      h *= 1099511628211ull;
-    }
-  }
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return hex;
+  std::string hex;
+  return h2rat::sha256_file(path, hex) ? hex : std::string();
 }
 
 // A fresh directory made by another simulator build is emptied and re-rendered when it is our default one,

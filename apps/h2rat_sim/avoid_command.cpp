@@ -30,6 +30,7 @@
 
 #include "command.h"
 #include "sim/avoid/episode.h"
+#include "vision/sha256.h"
 
 namespace {
 
@@ -229,20 +230,14 @@ class Recommender {
 // avoid-3: K-P2's moment comes while the cup is still held; place_within_reach keeps the cup right of the plate.
 constexpr const char* kExecutorVersion = "avoid-3";
 
-// A content fingerprint of a file (FNV-1a, 64 bits, hex; "" for no file): answers are keyed by what the model
-// and table files hold, not their names or sizes (two trainings of one architecture have the same size).
+// A content fingerprint of a file (the engine's SHA-256, hex; "" for no file): answers are keyed by what the
+// model and table files hold, not their names or sizes (two trainings of one architecture have the same size).
 std::string file_fingerprint(const std::string& path) {
   if (path.empty()) return "";
-  std::ifstream in(path, std::ios::binary);
-  std::uint64_t h = 1469598103934665603ull;
-  char buf[1 << 16];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-    for (std::streamsize i = 0; i < in.gcount(); ++i) h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ull;
-  }
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return hex;
+  std::string hex;
+  return h2rat::sha256_file(path, hex) ? hex : std::string("unreadable");
 }
+
 class OutcomeCache {
  public:
   bool open(const std::vector<std::string>& paths, std::string& why) {

@@ -82,6 +82,9 @@ struct ModelDims {
   int hidden_dim = 0;     // d: LSTM hidden size = width of V and of u
   int attention_dim = 0;  // k: width of the attention hidden layer h
   int num_layers = 2;     // stacked attention layers
+  // Optional terms of the attention score (docs/model-format.md; 0 = the paper's network):
+  int context_kernel = 0;  // K: a K x K window of the neighbours' h adds to each region's score (0, 3 or 5)
+  int position = 0;        // 1: a learned per-region term P is added to W_I V in each layer
 };
 
 class Model {

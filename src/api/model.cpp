@@ -93,11 +93,23 @@ Status parse_dims(const std::string& text, ModelDims& dims) {
                 {"hidden_dim", &dims.hidden_dim, 1, kMaxDim},
                 {"attention_dim", &dims.attention_dim, 1, kMaxDim},
                 {"num_layers", &dims.num_layers, nn::kAttentionLayers, nn::kAttentionLayers}};
+  // The optional terms of the attention score: absent means 0 (the paper's network).
+  const Field optional[] = {{"context_kernel", &dims.context_kernel, 0, 5}, {"position", &dims.position, 0, 1}};
   for (const auto& item : j.items()) {
     bool known = false;
     for (const Field& f : fields) known |= item.key() == f.name;
+    for (const Field& f : optional) known |= item.key() == f.name;
     if (!known) return bad("metadata 'h2rat.dims' has unknown field '%.40s'", item.key().c_str());
   }
+  for (const Field& f : optional) {
+    if (!j.contains(f.name)) continue;
+    if (!j[f.name].is_number_integer()) return bad("h2rat.dims %s must be an integer", f.name);
+    const long long v = j[f.name].get<long long>();
+    if (v < f.lo || v > f.hi) return bad("h2rat.dims %s = %lld is outside [%d, %d]", f.name, v, f.lo, f.hi);
+    *f.value = static_cast<int>(v);
+  }
+  if (dims.context_kernel != 0 && dims.context_kernel != 3 && dims.context_kernel != 5)
+    return bad("h2rat.dims context_kernel = %d: must be 0 (none), 3 or 5", dims.context_kernel);
   for (const Field& f : fields) {
     if (!j.contains(f.name) || !j[f.name].is_number_integer())
       return bad("metadata 'h2rat.dims' lacks the integer field '%s'", f.name);
@@ -235,6 +247,8 @@ std::vector<Expected> expected_tensors(const ModelDims& d) {
     list.push_back({p + "reminder.bias", {K}});
     list.push_back({p + "score.weight", {1, K}});
     list.push_back({p + "score.bias", {1}});
+    if (d.position) list.push_back({p + "position", {kNumRegions, K}});
+    if (d.context_kernel) list.push_back({p + "context.weight", {1, K, d.context_kernel, d.context_kernel}});
   }
   return list;
 }
@@ -295,6 +309,13 @@ void assemble(const io::TensorFile& file, nn::Weights& w) {
     a.reminder_bias = vector(file, p + "reminder.bias");
     a.score = vector(file, p + "score.weight");
     a.score_bias = file.find(p + "score.bias")->values[0];
+    if (w.dims.position) a.position = matrix(file, p + "position").transpose();  // [196, k] -> [k, 196]
+    if (w.dims.context_kernel) {
+      // PyTorch's Conv2d weight [1, k, K, K] is row-major [k, K*K]: channel-major, then window row, column.
+      const int window = w.dims.context_kernel * w.dims.context_kernel, k = w.dims.attention_dim;
+      a.context = Eigen::Map<const RowMajorMatrix>(file.find(p + "context.weight")->values.data(), k, window)
+                      .transpose();
+    }
   }
   w.answer = matrix(file, "answer.weight");
   w.answer_bias = vector(file, "answer.bias");

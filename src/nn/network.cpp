@@ -143,6 +143,9 @@ void Scratch::resize(const ModelDims& dims) {
   v.setZero(d);
   scores.setZero(kNumRegions);
   logits.setZero(kNumTypes);
+  const int window = dims.context_kernel * dims.context_kernel;
+  hidden.setZero(window ? k : 0, window ? kNumRegions : 0);
+  context_dots.setZero(window, window ? kNumRegions : 0);
 }
 
 void encode_frame(const Weights& w, const float* features, FrameFeatures& out) noexcept {
@@ -152,6 +155,7 @@ void encode_frame(const Weights& w, const float* features, FrameFeatures& out) n
   out.V = (out.V.colwise() + w.image_bias).array().tanh().matrix();
   for (int l = 0; l < kAttentionLayers; ++l) {
     tiled_product(w.attention[l].image, out.V, out.projected[l]);
+    if (w.attention[l].position.size() > 0) out.projected[l] += w.attention[l].position;
     out.exp_exact[l] = out.projected[l].cwiseAbs().maxCoeff() <= kExpFormLimit;
     out.projected_exp[l] = (2.f * out.projected[l].array().max(-kExpFormLimit).min(kExpFormLimit)).exp().matrix();
   }
@@ -213,6 +217,39 @@ void run_lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) 
     lstm_generic(w, ids, count, s);
 }
 
+namespace {
+
+// With a context term: h_j = tanh(W_I V_j + q) is kept for every region, because region j's score also reads
+// its neighbours' h: score_j = W_P h_j + b_P + sum over the K x K window of C_o h_(j+o), zero outside the grid
+// (PyTorch's Conv2d with padding K/2, a cross-correlation). C h for all regions is one [K*K, k] x [k, 196]
+// product; the window sum is then K*K additions per region.
+void context_scores(const AttentionWeights& a, const FrameFeatures& frame, int layer, int kernel, Scratch& s) {
+  s.q.noalias() = a.reminder * s.u;
+  s.q += a.reminder_bias;
+  const Matrix& projected = frame.projected[layer];
+  for (Eigen::Index j = 0; j < kNumRegions; ++j) s.hidden.col(j) = (projected.col(j) + s.q).array().tanh().matrix();
+  s.scores.noalias() = s.hidden.transpose() * a.score;
+  s.scores.array() += a.score_bias;
+  tiled_product(a.context, s.hidden, s.context_dots);
+  const int pad = kernel / 2;
+  for (int row = 0; row < kGridSize; ++row) {
+    for (int col = 0; col < kGridSize; ++col) {
+      float sum = 0;
+      for (int dy = 0; dy < kernel; ++dy) {
+        const int r = row + dy - pad;
+        if (r < 0 || r >= kGridSize) continue;
+        for (int dx = 0; dx < kernel; ++dx) {
+          const int c = col + dx - pad;
+          if (c >= 0 && c < kGridSize) sum += s.context_dots(dy * kernel + dx, r * kGridSize + c);
+        }
+      }
+      s.scores[row * kGridSize + col] += sum;
+    }
+  }
+}
+
+}  // namespace
+
 void attend(const Weights& w, const FrameFeatures& frame, int layer, int border, float* attention,
             Scratch& s) noexcept {
   const AttentionWeights& a = w.attention[layer];
@@ -220,7 +257,9 @@ void attend(const Weights& w, const FrameFeatures& frame, int layer, int border,
   const int d = w.dims.hidden_dim, k = w.dims.attention_dim;
   // score_j = W_P tanh(W_I V_j + q) + b_P with q = W_Q u + b_Q: the frame half W_I V was computed by
   // encode_frame, the reminder half q is one GEMV.
-  if (w.kernel == Kernel::avx2) {
+  if (w.dims.context_kernel > 0) {
+    context_scores(a, frame, layer, w.dims.context_kernel, s);
+  } else if (w.kernel == Kernel::avx2) {
     s.q = a.reminder_bias;
     avx2::gemv(a.reminder.data(), k, d, k, s.u.data(), s.q.data(), true);
     if (!frame.exp_exact[layer] ||

@@ -29,6 +29,9 @@ struct AttentionWeights {
   Vector reminder_bias;   // b_Q [k]
   Vector score;           // W_P [k] (the single row of the [1, k] weight)
   float score_bias = 0;   // b_P; a constant shift of every region's score, kept for exact parity
+  // Optional (ModelDims::position, context_kernel); empty when the model has no such term.
+  Matrix position;        // P [k, 196], added to W_I V once per frame (free per reminder)
+  Matrix context;         // C [K*K, k]: row a*K + b weighs h of the region (row + a - K/2, col + b - K/2)
 };
 
 // Which implementation of the reminder path runs: chosen once per process from the CPU (cpu_kernel()), stored in
@@ -138,6 +141,8 @@ struct Scratch {
   Vector exp_q;           // e^(2q) [k]
   Vector scores;          // [196]
   Vector logits;          // [4]
+  Matrix hidden;          // h of every region [k, 196], kept only for a context term (else empty)
+  Matrix context_dots;    // C h [K*K, 196]: each window offset's weights against each region's h
   void resize(const ModelDims& dims);
 };
 

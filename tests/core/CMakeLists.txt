@@ -15,6 +15,13 @@ set_tests_properties(core_reference_fixtures PROPERTIES LABELS "parity" TIMEOUT 
 add_test(NAME core_parity_generic_kernel COMMAND core_parity WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
 set_tests_properties(core_parity_generic_kernel PROPERTIES LABELS "parity" TIMEOUT 60
                      ENVIRONMENT "H2RAT_NN_KERNEL=generic")
+# A model with the optional context and position terms of the attention score, on both kernels.
+add_test(NAME core_parity_context COMMAND core_parity WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
+set_tests_properties(core_parity_context PROPERTIES LABELS "parity" TIMEOUT 60
+                     ENVIRONMENT "H2RAT_PARITY_FIXTURES=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/context")
+add_test(NAME core_parity_context_generic_kernel COMMAND core_parity WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
+set_tests_properties(core_parity_context_generic_kernel PROPERTIES LABELS "parity" TIMEOUT 60
+                     ENVIRONMENT "H2RAT_PARITY_FIXTURES=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/context;H2RAT_NN_KERNEL=generic")
 add_test(NAME core_allocations_generic_kernel COMMAND core_allocations WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
 set_tests_properties(core_allocations_generic_kernel PROPERTIES LABELS "unit" TIMEOUT 60
                      ENVIRONMENT "H2RAT_NN_KERNEL=generic")

@@ -177,5 +177,17 @@ TEST(Allocations, NoneInEncodeOrAssessRealisticModel) {
   check_no_allocation(dims);
 }
 
+// The optional context window keeps every region's h and multiplies it by C: still no allocation.
+TEST(Allocations, NoneInEncodeOrAssessWithContextAndPosition) {
+  ModelDims dims;
+  dims.vocab_size = 400;
+  dims.embed_dim = 64;
+  dims.hidden_dim = 256;
+  dims.attention_dim = 128;
+  dims.context_kernel = 5;
+  dims.position = 1;
+  check_no_allocation(dims);
+}
+
 }  // namespace
 }  // namespace h2rat

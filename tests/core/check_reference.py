@@ -5,6 +5,7 @@ Regenerates them into a temporary directory and compares: the model and feature 
 reference outputs (tokens, ids, flags exactly; numbers to 1e-12 relative, allowing for a different BLAS). A
 failure means the fixtures are stale (the tool, the PyTorch module or the Python tokenizer changed): rerun
     /usr/bin/python3 tools/reference/make_reference.py
+    /usr/bin/python3 tools/reference/make_reference.py --variant context --out tests/core/fixtures/context
 and commit tests/core/fixtures.
 """
 import json
@@ -36,20 +37,28 @@ def same(a, b, path="outputs"):
         raise AssertionError(f"{path}: {a!r} != {b!r}")
 
 
-def main():
+VARIANTS = (("paper", FIXTURES), ("context", os.path.join(FIXTURES, "context")))
+
+
+def check(variant, fixtures):
     with tempfile.TemporaryDirectory() as out:
-        subprocess.run([sys.executable, os.path.join(ROOT, "tools", "reference", "make_reference.py"), "--out", out],
-                       check=True, stdout=subprocess.DEVNULL)
+        subprocess.run([sys.executable, os.path.join(ROOT, "tools", "reference", "make_reference.py"), "--out", out,
+                        "--variant", variant], check=True, stdout=subprocess.DEVNULL)
         for name in ("reference_model.safetensors", "reference_features.safetensors"):
-            with open(os.path.join(out, name), "rb") as f, open(os.path.join(FIXTURES, name), "rb") as g:
+            with open(os.path.join(out, name), "rb") as f, open(os.path.join(fixtures, name), "rb") as g:
                 if f.read() != g.read():
-                    raise AssertionError(f"{name} differs from a fresh run of make_reference.py")
+                    raise AssertionError(f"{variant}: {name} differs from a fresh run of make_reference.py")
         with open(os.path.join(out, "reference_outputs.json")) as f, \
-                open(os.path.join(FIXTURES, "reference_outputs.json")) as g:
+                open(os.path.join(fixtures, "reference_outputs.json")) as g:
             fresh, committed = json.load(f), json.load(g)
         fresh.pop("torch", None), committed.pop("torch", None)
-        same(fresh, committed)
-    print("fixtures match a fresh run of tools/reference/make_reference.py")
+        same(fresh, committed, variant)
+
+
+def main():
+    for variant, fixtures in VARIANTS:
+        check(variant, fixtures)
+    print("fixtures match a fresh run of tools/reference/make_reference.py (variants paper and context)")
 
 
 if __name__ == "__main__":

@@ -152,6 +152,8 @@ inline ModelSpec random_model(ModelDims dims, std::uint32_t seed = 7, std::vecto
     add(p + "reminder.bias", {K}, sh);
     add(p + "score.weight", {1, K}, 3.f * sk);
     add(p + "score.bias", {1}, sk);
+    if (dims.position) add(p + "position", {kNumRegions, K}, 0.5f);
+    if (dims.context_kernel) add(p + "context.weight", {1, K, dims.context_kernel, dims.context_kernel}, sk);
   }
   add("answer.weight", {kNumTypes, H}, 2.f * sh);
   add("answer.bias", {kNumTypes}, sh);
@@ -163,12 +165,14 @@ inline ModelSpec random_model(ModelDims dims, std::uint32_t seed = 7, std::vecto
   m.set_vocabulary(words);
   m.metadata["h2rat.format_version"] = "1";
   m.metadata["h2rat.classes"] = R"(["wrong_action","wrong_pose","wrong_region","wrong_spatial_relation"])";
-  m.metadata["h2rat.dims"] = nlohmann::json{{"vocab_size", dims.vocab_size},
-                                            {"embed_dim", dims.embed_dim},
-                                            {"hidden_dim", dims.hidden_dim},
-                                            {"attention_dim", dims.attention_dim},
-                                            {"num_layers", 2}}
-                                 .dump();
+  nlohmann::json j{{"vocab_size", dims.vocab_size},
+                   {"embed_dim", dims.embed_dim},
+                   {"hidden_dim", dims.hidden_dim},
+                   {"attention_dim", dims.attention_dim},
+                   {"num_layers", 2}};
+  if (dims.context_kernel) j["context_kernel"] = dims.context_kernel;
+  if (dims.position) j["position"] = dims.position;
+  m.metadata["h2rat.dims"] = j.dump();
   m.metadata["h2rat.trunk_sha256"] = std::string(64, 'a');
   return m;
 }

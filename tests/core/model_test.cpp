@@ -173,6 +173,45 @@ TEST(Model, RequiredMetadata) {
   expect_bad_model(spec, "is missing");
 }
 
+TEST(Model, OptionalAttentionTerms) {
+  ModelDims dims = small_dims();
+  dims.context_kernel = 3;
+  dims.position = 1;
+  {
+    ModelSpec spec = random_model(dims);
+    const std::vector<std::uint8_t> bytes = spec.bytes();
+    std::shared_ptr<const Model> model;
+    const Status s = Model::load_from_memory(bytes.data(), bytes.size(), model);
+    ASSERT_TRUE(s) << s.message();
+    EXPECT_EQ(model->dims().context_kernel, 3);
+    EXPECT_EQ(model->dims().position, 1);
+  }
+  {
+    ModelSpec spec = random_model(dims);
+    spec.erase("attention.1.context.weight");
+    expect_bad_model(spec, "tensor 'attention.1.context.weight' is missing");
+  }
+  {
+    ModelSpec spec = random_model(dims);
+    spec.find("attention.0.position")->shape = {static_cast<std::int64_t>(dims.attention_dim), kNumRegions};
+    expect_bad_model(spec, "tensor 'attention.0.position' has shape");
+  }
+  {
+    // A paper-network file (no optional dims) that carries an optional tensor is refused.
+    ModelSpec spec = random_model(dims);
+    ModelSpec plain = random_model(small_dims());
+    plain.tensors.push_back(*spec.find("attention.0.position"));
+    expect_bad_model(plain, "unexpected tensor 'attention.0.position'");
+  }
+  for (const char* bad : {R"("context_kernel":4)", R"("context_kernel":7)", R"("position":2)", R"("position":"1")"}) {
+    ModelSpec spec = random_model(small_dims());
+    std::string d = spec.metadata["h2rat.dims"];
+    d.insert(d.size() - 1, std::string(",") + bad);
+    spec.metadata["h2rat.dims"] = d;
+    expect_bad_model(spec, "h2rat.dims");
+  }
+}
+
 TEST(Model, BadMetadataValues) {
   ModelSpec spec = random_model(small_dims());
   spec.metadata["h2rat.format_version"] = "2";

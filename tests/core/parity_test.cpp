@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 
@@ -20,7 +21,12 @@ namespace {
 constexpr double kTolerance = 1e-5;
 constexpr double kAbsoluteFloor = 1e-7;
 
-const std::string kFixtures = std::string(H2RAT_TEST_DIR) + "/fixtures/";
+// H2RAT_PARITY_FIXTURES names another fixture directory: ctest runs this suite a second time on
+// fixtures/context (a model with the optional context and position terms, make_reference.py --variant context).
+const std::string kFixtures = [] {
+  const char* dir = std::getenv("H2RAT_PARITY_FIXTURES");
+  return dir && *dir ? std::string(dir) + "/" : std::string(H2RAT_TEST_DIR) + "/fixtures/";
+}();
 
 double relative_error(double engine, double reference) {
   return std::fabs(engine - reference) / std::max(std::fabs(reference), kAbsoluteFloor);
@@ -72,6 +78,8 @@ TEST_F(Parity, ModelMatchesTheReferenceDims) {
   EXPECT_EQ(d.embed_dim, r.at("embed_dim").get<int>());
   EXPECT_EQ(d.hidden_dim, r.at("hidden_dim").get<int>());
   EXPECT_EQ(d.attention_dim, r.at("attention_dim").get<int>());
+  EXPECT_EQ(d.context_kernel, r.value("context_kernel", 0));
+  EXPECT_EQ(d.position, r.value("position", 0));
   EXPECT_EQ((*model_)->default_border(), reference_->at("default_border").get<int>());
   EXPECT_EQ((*model_)->metadata("h2rat_reference.tool"), "tools/reference/make_reference.py");
 }

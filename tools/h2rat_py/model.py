@@ -32,6 +32,7 @@ REGION_PIXELS = 32
 MAX_TOKENS = 32
 MAX_BORDER = 6  # a wider ring would leave nothing of the 14x14 grid
 NUM_LAYERS = 2
+CONTEXT_KERNELS = (0, 3, 5)  # 0 = no context term
 
 _METADATA_KEYS = ("h2rat.format_version", "h2rat.vocabulary", "h2rat.classes", "h2rat.dims",
                   "h2rat.trunk_sha256", "h2rat.border", "h2rat.max_tokens", "h2rat.correction_table")
@@ -59,20 +60,44 @@ def border_filter(p: torch.Tensor, border: int) -> torch.Tensor:
 
 
 class AttentionLayer(nn.Module):
-    """h = tanh(W_I V (+) (W_Q u + b_Q)), p = softmax(W_P h + b_P), u' = sum_i p_i V_i + u."""
+    """h = tanh(W_I V (+) (W_Q u + b_Q)), p = softmax(W_P h + b_P), u' = sum_i p_i V_i + u.
 
-    def __init__(self, hidden_dim: int, attention_dim: int):
+    Two optional terms (docs/model-format.md, section 2), both zero at initialisation so that a layer starts as
+    the paper's: `position` (P [196, k], added to W_I V: lets the query ask for a place in the frame, "the
+    left bin") and `context` (a K x K convolution over the 14 x 14 grid of h, added to the score: a region's
+    score sees its neighbours', so that the map can cover a whole object instead of its one most telling
+    region)."""
+
+    def __init__(self, hidden_dim: int, attention_dim: int, context_kernel: int = 0, position: int = 0):
         super().__init__()
         self.image = nn.Linear(hidden_dim, attention_dim, bias=False)
         self.reminder = nn.Linear(hidden_dim, attention_dim)
         self.score = nn.Linear(attention_dim, 1)
+        self.position = nn.Parameter(torch.zeros(REGIONS, attention_dim)) if position else None
+        self.context = None
+        if context_kernel:
+            self.context = nn.Conv2d(attention_dim, 1, context_kernel, padding=context_kernel // 2, bias=False)
+            nn.init.zeros_(self.context.weight)
+
+    def image_term(self, V: torch.Tensor) -> torch.Tensor:
+        """W_I V (+ P): the frame half of h, [..., 196, k]."""
+        x = self.image(V)
+        return x if self.position is None else x + self.position
+
+    def scores(self, h: torch.Tensor) -> torch.Tensor:
+        """h [B, 196, k] -> the scores [B, 196] before the softmax."""
+        s = self.score(h).squeeze(-1)
+        if self.context is not None:
+            grid = h.transpose(1, 2).reshape(h.shape[0], h.shape[2], GRID, GRID)
+            s = s + self.context(grid).reshape(h.shape[0], REGIONS)
+        return s
 
     def forward(self, V: torch.Tensor, u: torch.Tensor, border: int = 0) -> Tuple[torch.Tensor, torch.Tensor]:
         # V [B, 196, d], u [B, d]
-        h = torch.tanh(self.image(V) + self.reminder(u)[:, None, :])  # [B, 196, k]
-        p = F.softmax(self.score(h).squeeze(-1), dim=-1)             # [B, 196]
-        p = border_filter(p, border)                                   # before p weights V (as the engine)
-        v = torch.bmm(p[:, None, :], V).squeeze(1)                    # [B, d]
+        h = torch.tanh(self.image_term(V) + self.reminder(u)[:, None, :])  # [B, 196, k]
+        p = F.softmax(self.scores(h), dim=-1)                               # [B, 196]
+        p = border_filter(p, border)                                         # before p weights V (as the engine)
+        v = torch.bmm(p[:, None, :], V).squeeze(1)                          # [B, d]
         return p, v + u
 
 
@@ -81,16 +106,24 @@ class H2RAT(nn.Module):
     answer softmax over CLASSES."""
 
     def __init__(self, vocab_size: int, embed_dim: int, hidden_dim: int, attention_dim: int,
-                 num_layers: int = NUM_LAYERS):
+                 num_layers: int = NUM_LAYERS, context_kernel: int = 0, position: int = 0):
         super().__init__()
         if num_layers != NUM_LAYERS:
             raise ValueError(f"h2rat models have exactly {NUM_LAYERS} attention layers")
+        if context_kernel not in CONTEXT_KERNELS or position not in (0, 1):
+            raise ValueError(f"context_kernel must be one of {CONTEXT_KERNELS} and position 0 or 1")
         self.dims = dict(vocab_size=vocab_size, embed_dim=embed_dim, hidden_dim=hidden_dim,
                          attention_dim=attention_dim, num_layers=num_layers)
+        # The optional terms are named in dims only when used, so a paper-network file is unchanged.
+        if context_kernel:
+            self.dims["context_kernel"] = context_kernel
+        if position:
+            self.dims["position"] = position
         self.embedding = nn.Embedding(vocab_size, embed_dim, padding_idx=0)
         self.lstm = nn.LSTM(embed_dim, hidden_dim, num_layers=1, batch_first=True)
         self.image_proj = nn.Linear(CHANNELS, hidden_dim)
-        self.attention = nn.ModuleList([AttentionLayer(hidden_dim, attention_dim) for _ in range(num_layers)])
+        self.attention = nn.ModuleList([AttentionLayer(hidden_dim, attention_dim, context_kernel, position)
+                                        for _ in range(num_layers)])
         self.answer = nn.Linear(hidden_dim, len(CLASSES))
 
     def encode_reminder(self, ids: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:
@@ -191,6 +224,11 @@ def expected_shapes(dims: Dict[str, int]) -> Dict[str, Tuple[int, ...]]:
         p = f"attention.{l}."
         shapes.update({p + "image.weight": (K, H), p + "reminder.weight": (K, H), p + "reminder.bias": (K,),
                        p + "score.weight": (1, K), p + "score.bias": (1,)})
+        if dims.get("position", 0):
+            shapes[p + "position"] = (REGIONS, K)
+        if dims.get("context_kernel", 0):
+            C = dims["context_kernel"]
+            shapes[p + "context.weight"] = (1, K, C, C)
     return shapes
 
 

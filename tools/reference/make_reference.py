@@ -12,6 +12,10 @@ also prints how far PyTorch's own float32 forward is from them, the noise floor 
 
 Usage (Debian's interpreter, which has torch):
     /usr/bin/python3 tools/reference/make_reference.py [--out tests/core/fixtures]
+    /usr/bin/python3 tools/reference/make_reference.py --variant context --out tests/core/fixtures/context
+
+--variant context writes a model with both optional terms of the attention score (a 3 x 3 context window and
+the per-region position term, docs/model-format.md), their weights random rather than zero.
 """
 from __future__ import annotations
 
@@ -59,9 +63,15 @@ CASES = [
 ]
 
 
-def make_model() -> h2m.H2RAT:
-    net = h2m.H2RAT(len(VOCABULARY), EMBED_DIM, HIDDEN_DIM, ATTENTION_DIM)
+def make_model(variant: str = "paper") -> h2m.H2RAT:
+    extra = dict(context_kernel=3, position=1) if variant == "context" else {}
+    net = h2m.H2RAT(len(VOCABULARY), EMBED_DIM, HIDDEN_DIM, ATTENTION_DIM, **extra)
     with torch.no_grad():
+        for layer in net.attention:  # zero at initialisation in training; random here so they are exercised
+            if layer.position is not None:
+                layer.position.normal_(0.0, 1.0)
+            if layer.context is not None:
+                layer.context.weight.normal_(0.0, 0.1)
         # PyTorch's default init gives nearly uniform attention; a trained model's is peaked. Sharpen it so the
         # maps (and the border filter's effect on them) are far from trivial.
         for layer in net.attention:
@@ -92,12 +102,13 @@ def tokens_of(reminder: str):
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=os.path.join("tests", "core", "fixtures"))
+    ap.add_argument("--variant", choices=("paper", "context"), default="paper")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
 
     torch.manual_seed(SEED)
     rng = np.random.default_rng(SEED)
-    net = make_model()
+    net = make_model(args.variant)
     p = rng.dirichlet(np.full(len(CORRECTIONS), 0.5), size=(len(h2m.CLASSES), len(ENTITIES)))
     table = {"entities": ENTITIES, "corrections": CORRECTIONS, "probabilities": p.tolist()}
     model_path = os.path.join(args.out, "reference_model.safetensors")

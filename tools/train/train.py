@@ -52,6 +52,11 @@ def parse_args(argv):
     ap.add_argument("--embed", type=int, default=64, help="word embedding width")
     ap.add_argument("--hidden", type=int, default=256, help="LSTM hidden width = width of V and u")
     ap.add_argument("--attention", type=int, default=128, help="attention hidden width")
+    ap.add_argument("--context", type=int, default=0, choices=(0, 3, 5),
+                    help="K x K spatial context term in each layer's attention score (0 = the paper's per-region "
+                         "score): a region's score sees its neighbours' h (docs/model-format.md)")
+    ap.add_argument("--position", action="store_true",
+                    help="a learned per-region position term in each layer's h (docs/model-format.md)")
     ap.add_argument("--min-count", type=int, default=2, help="words seen fewer times in training become <unk>")
     ap.add_argument("--word-dropout", type=float, default=0.05,
                     help="chance that a training token is replaced by <unk> (robustness to unknown words)")
@@ -110,8 +115,8 @@ def forward_shared(torch, net, ids, lengths, frame_features, frame_of, border):
     V = net.encode_frame(frame_features)
     maps = []
     for layer in net.attention:
-        h = torch.tanh(layer.image(V)[frame_of] + layer.reminder(u)[:, None, :])
-        p = h2m.border_filter(F.softmax(layer.score(h).squeeze(-1), dim=-1), border)
+        h = torch.tanh(layer.image_term(V)[frame_of] + layer.reminder(u)[:, None, :])
+        p = h2m.border_filter(F.softmax(layer.scores(h), dim=-1), border)
         u = torch.bmm(p[:, None, :], V[frame_of]).squeeze(1) + u
         maps.append(p)
     logits = net.answer(u)
@@ -313,7 +318,7 @@ def train(args):
     rms = fit.rms()
     scale = 1.0 / rms if rms > 0 else 1.0
     net = h2m.H2RAT(vocab_size=len(vocabulary), embed_dim=args.embed, hidden_dim=args.hidden,
-                    attention_dim=args.attention)
+                    attention_dim=args.attention, context_kernel=args.context, position=int(args.position))
     optimiser = torch.optim.Adam(net.parameters(), lr=args.lr, weight_decay=args.weight_decay)
     generator = torch.Generator().manual_seed(args.seed)
     kl_weights = (args.kl, args.kl_layer1)
@@ -370,7 +375,7 @@ def train(args):
             "epochs_run": len(history), "word_dropout": args.word_dropout,
             "feature_dropout": args.feature_dropout, "plateau_decay": args.plateau_decay, "min_count": args.min_count,
             "val_fraction": args.val_fraction, "seed": args.seed, "threads": args.threads,
-            "border": args.border, "feature_rms": round(rms, 4), "torch": torch.__version__, "seconds": round(seconds, 1)}),
+            "border": args.border, "context_kernel": args.context, "position": int(args.position), "feature_rms": round(rms, 4), "torch": torch.__version__, "seconds": round(seconds, 1)}),
         "training.metrics": json.dumps({"validation": {k: round(x, 5) for k, x in final_val.items()}}),
     }
     if args.note:
