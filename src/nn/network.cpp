@@ -226,8 +226,20 @@ namespace {
 void context_scores(const AttentionWeights& a, const FrameFeatures& frame, int layer, int kernel, Scratch& s) {
   s.q.noalias() = a.reminder * s.u;
   s.q += a.reminder_bias;
-  const Matrix& projected = frame.projected[layer];
-  for (Eigen::Index j = 0; j < kNumRegions; ++j) s.hidden.col(j) = (projected.col(j) + s.q).array().tanh().matrix();
+  // h in the exponential form of the paper path where it is exact (one multiply and a division per element
+  // instead of a tanh: the tanh was 2/3 of this function's time), else tanh.
+  if (frame.exp_exact[layer] && s.q.cwiseAbs().maxCoeff() <= kExpFormLimit) {
+    s.exp_q = (2.f * s.q.array()).exp().matrix();
+    const Matrix& e = frame.projected_exp[layer];
+    for (Eigen::Index j = 0; j < kNumRegions; ++j) {
+      const auto x = e.col(j).array() * s.exp_q.array();
+      s.hidden.col(j) = ((x - 1.f) / (x + 1.f)).matrix();
+    }
+  } else {
+    const Matrix& projected = frame.projected[layer];
+    for (Eigen::Index j = 0; j < kNumRegions; ++j)
+      s.hidden.col(j) = (projected.col(j) + s.q).array().tanh().matrix();
+  }
   s.scores.noalias() = s.hidden.transpose() * a.score;
   s.scores.array() += a.score_bias;
   tiled_product(a.context, s.hidden, s.context_dots);

@@ -43,6 +43,8 @@ def parse_args(argv):
     ap.add_argument("--features", help="feature cache tag in DIR/features (default: the only one there)")
     ap.add_argument("--kl", type=float, default=0.0, help="weight of the KL supervision of the layer-2 attention "
                     "by the truth map (0 = off)")
+    ap.add_argument("--threshold-loss", type=float, default=0.0,
+                    help="weight of the smooth attention-metric loss on layer 2 (threshold_loss; 0 = off)")
     ap.add_argument("--kl-layer1", type=float, default=0.0, help="same for layer 1 (0 = off)")
     ap.add_argument("--epochs", type=int, default=40, help="maximum epochs")
     ap.add_argument("--patience", type=int, default=6, help="stop after this many epochs without a lower validation loss")
@@ -67,6 +69,12 @@ def parse_args(argv):
                     help="multiply the learning rate by this when the validation loss has not improved for two "
                          "epochs (1 = constant rate): at a fixed 2e-3 the validation loss swings by 0.1 between "
                          "epochs late in training")
+    ap.add_argument("--select", choices=("loss", "score"), default="loss",
+                    help="early stopping and export on the validation loss, or on the validation score "
+                         "(type accuracy + attention accuracy) / 2")
+    ap.add_argument("--shift", type=int, default=0,
+                    help="translation augmentation: move each training frame's features and truth by up to this "
+                         "many regions (0 = off); the truth is never moved off the grid")
     ap.add_argument("--border", type=int, default=0, help="border ring stored as the model's default (0 = off)")
     ap.add_argument("--val-fraction", type=float, default=0.15, help="part of the train split held out")
     ap.add_argument("--per-sample", type=int, default=dataset.DEFAULT_PER_SAMPLE,
@@ -208,8 +216,25 @@ class Pairs:
             yield pairs[start:start + batch]
 
 
-def losses(torch, out, types, truth, kl_weights):
-    """Cross-entropy on the type and the weighted KL(truth || attention) terms; kl_weights = (layer 2, layer 1)."""
+def threshold_loss(torch, p, truth, sharpness=2.0):
+    """The attention metric made smooth: region i is in the robot region A(0.5) when p_i / max p >= 0.5 and in
+    the human region H when truth_i / max truth >= 0.5. A logistic loss on z_i = sharpness (ln(p_i / max p) -
+    ln 0.5) against [i in H], averaged over H and over the rest separately (|H| is ~3 of 196 regions), then over
+    the samples. KL(truth || p) puts the attention mass in the right place; this decides which regions pass the
+    threshold, the part of the metric KL leaves loose (the maps come out peakier than H)."""
+    import torch.nn.functional as F
+    log_ratio = torch.log(p.clamp_min(1e-30))
+    log_ratio = log_ratio - log_ratio.max(dim=1, keepdim=True).values
+    z = sharpness * (log_ratio - float(np.log(0.5)))
+    human = (truth >= 0.5 * truth.max(dim=1, keepdim=True).values).to(p.dtype)
+    inside = (F.softplus(-z) * human).sum(1) / human.sum(1).clamp_min(1)
+    outside = (F.softplus(z) * (1 - human)).sum(1) / (1 - human).sum(1).clamp_min(1)
+    return (inside + outside).mean()
+
+
+def losses(torch, out, types, truth, kl_weights, threshold_weight=0.0):
+    """Cross-entropy on the type, the weighted KL(truth || attention) terms (kl_weights = (layer 2, layer 1)) and,
+    with threshold_weight > 0, the layer-2 threshold loss; returns (cross-entropy, attention terms)."""
     import torch.nn.functional as F
     ce = F.cross_entropy(out["logits"], types)
     kl = torch.zeros(())
@@ -217,6 +242,8 @@ def losses(torch, out, types, truth, kl_weights):
         if weight > 0:
             log_p = torch.log(out["attention"][layer].clamp_min(1e-12))
             kl = kl + weight * F.kl_div(log_p, truth, reduction="batchmean")
+    if threshold_weight > 0:
+        kl = kl + threshold_weight * threshold_loss(torch, out["attention"][1], truth)
     return ce, kl
 
 
@@ -226,7 +253,7 @@ def torch_unique(frames):
     return unique, inverse
 
 
-def evaluate(torch, net, part, border, scale, kl_weights=(0.0, 0.0), batch=256):
+def evaluate(torch, net, part, border, scale, kl_weights=(0.0, 0.0), batch=256, threshold_weight=0.0):
     net.eval()
     probs, maps, loss = [], [], 0.0
     with torch.no_grad():
@@ -234,7 +261,7 @@ def evaluate(torch, net, part, border, scale, kl_weights=(0.0, 0.0), batch=256):
             idx = torch.arange(start, min(start + batch, len(part)))
             ids, lengths, feats, frame_of, types, truth = part.batch(idx, scale)
             out = forward_shared(torch, net, ids, lengths, feats, frame_of, border)
-            ce, kl = losses(torch, out, types, truth, kl_weights)
+            ce, kl = losses(torch, out, types, truth, kl_weights, threshold_weight)
             loss += float(ce + kl) * len(idx)
             probs.append(out["probabilities"])
             maps.append(out["attention"][1])
@@ -259,6 +286,42 @@ def evaluate_model(directory, model_path, split="test", features=None, border=0,
     return evaluate(torch, net, part, border, 1.0)
 
 
+def random_shifts(torch, truth_of_frame, limit, generator):
+    """Per frame, a shift (dy, dx) in [-limit, limit]^2 regions that keeps all of its truth inside the grid."""
+    grid = truth_of_frame.reshape(-1, 14, 14) > 0
+    rows, cols = grid.any(2), grid.any(1)  # [F, 14]: grid rows / columns the truth touches
+    index = torch.arange(14)
+    first = lambda m: torch.where(m, index, 14).min(1).values  # noqa: E731
+    last = lambda m: torch.where(m, index, -1).max(1).values  # noqa: E731
+
+    def draw(lo, hi):
+        return lo + (torch.rand(lo.shape, generator=generator) * (hi - lo + 1)).floor().long()
+    dy = draw(-torch.clamp(first(rows), max=limit), torch.clamp(13 - last(rows), max=limit))
+    dx = draw(-torch.clamp(first(cols), max=limit), torch.clamp(13 - last(cols), max=limit))
+    return dy, dx
+
+
+def shift_grid(torch, x, dy, dx):
+    """x [F, 196, ...] moved on the 14 x 14 grid by (dy[f], dx[f]) regions, zero where nothing moves in."""
+    r = torch.arange(14)[None, :, None] - dy[:, None, None]
+    c = torch.arange(14)[None, None, :] - dx[:, None, None]
+    valid = ((r >= 0) & (r < 14) & (c >= 0) & (c < 14)).reshape(len(dy), 196)
+    source = (r.clamp(0, 13) * 14 + c.clamp(0, 13)).reshape(len(dy), 196)
+    shape = source.shape + (1,) * (x.dim() - 2)
+    moved = torch.gather(x, 1, source.reshape(shape).expand_as(x))
+    return moved * valid.reshape(shape).to(x.dtype)
+
+
+def augment_shift(torch, feats, frame_of, truth, limit, generator):
+    """Translation augmentation: pool5 has a 32-pixel stride, so a frame whose content sits k regions over has
+    (but for the edges) its features moved by k cells. Each frame of the batch and the truth of its pairs are
+    moved by one random shift that loses none of the truth."""
+    truth_of_frame = torch.zeros(len(feats), truth.shape[1])
+    truth_of_frame[frame_of] = truth
+    dy, dx = random_shifts(torch, truth_of_frame, limit, generator)
+    return shift_grid(torch, feats, dy, dx), shift_grid(torch, truth, dy[frame_of], dx[frame_of])
+
+
 def train_epoch(torch, net, optimiser, fit, scale, args, generator, kl_weights):
     """One pass over the fit part; returns the mean loss, cross-entropy and KL term."""
     from h2rat_py import text
@@ -271,8 +334,10 @@ def train_epoch(torch, net, optimiser, fit, scale, args, generator, kl_weights):
             ids = torch.where(drop, torch.full_like(ids, text.UNK_ID), ids)
         if args.feature_dropout > 0:
             feats = torch.nn.functional.dropout(feats, args.feature_dropout, training=True)
+        if args.shift > 0:
+            feats, truth = augment_shift(torch, feats, frame_of, truth, args.shift, generator)
         out = forward_shared(torch, net, ids, lengths, feats, frame_of, args.border)
-        ce, kl = losses(torch, out, types, truth, kl_weights)
+        ce, kl = losses(torch, out, types, truth, kl_weights, args.threshold_loss)
         loss = ce + kl
         optimiser.zero_grad()
         loss.backward()
@@ -322,22 +387,27 @@ def train(args):
     optimiser = torch.optim.Adam(net.parameters(), lr=args.lr, weight_decay=args.weight_decay)
     generator = torch.Generator().manual_seed(args.seed)
     kl_weights = (args.kl, args.kl_layer1)
-    # Early stopping on the validation loss (the training objective on held-out seeds), not on the attention
-    # metric: a near-uniform map scores ~0.5 on it (recall 1), so an untrained epoch would look good.
+    # Early stopping on the validation loss (the training objective on held-out seeds) by default. --select
+    # score uses (type + attention accuracy) / 2 on the validation seeds instead: with the threshold loss the
+    # validation loss stops falling epochs before the attention does (measured: best loss at epoch 9, attention
+    # still rising at 14). The score is never the only thing trained on, so an untrained near-uniform map
+    # (attention ~0.5, recall 1) cannot win it against a trained epoch.
+    def criterion(v):
+        return v["loss"] if args.select == "loss" else -(v["type_accuracy"] + v["attention_accuracy"]) / 2
     best, best_state, best_epoch, history, stale = float("inf"), None, 0, [], 0
     for epoch in range(1, args.epochs + 1):
         net.train()
         t0 = time.time()
         total, total_ce, total_kl = train_epoch(torch, net, optimiser, fit, scale, args, generator, kl_weights)
-        v = evaluate(torch, net, val, args.border, scale, kl_weights)
+        v = evaluate(torch, net, val, args.border, scale, kl_weights, threshold_weight=args.threshold_loss)
         history.append({"epoch": epoch, "loss": total, "cross_entropy": total_ce,
                         "kl": total_kl, "seconds": round(time.time() - t0, 2), **{f"val_{k}": round(x, 5)
                         for k, x in v.items()}})
         print(f"epoch {epoch:3d}  loss {total:.4f} (ce {total_ce:.4f} kl {total_kl:.4f})  "
               f"val loss {v['loss']:.4f} type {v['type_accuracy']:.4f} attention {v['attention_accuracy']:.4f}  "
               f"{time.time() - t0:.1f} s", file=sys.stderr, flush=True)
-        if v["loss"] < best - 1e-6:
-            best, best_epoch, stale = v["loss"], epoch, 0
+        if criterion(v) < best - 1e-6:
+            best, best_epoch, stale = criterion(v), epoch, 0
             best_state = {k: t.detach().clone() for k, t in net.state_dict().items()}
         else:
             stale += 1
@@ -346,7 +416,8 @@ def train(args):
                     group["lr"] *= args.plateau_decay
                 print(f"train.py: learning rate now {optimiser.param_groups[0]['lr']:.2e}", file=sys.stderr)
             if stale >= args.patience:
-                print(f"train.py: no better validation loss for {args.patience} epochs; stopping", file=sys.stderr)
+                print(f"train.py: no better validation {args.select} for {args.patience} epochs; stopping",
+                      file=sys.stderr)
                 break
     net.load_state_dict(best_state)
     final_val = evaluate(torch, net, val, args.border, scale)
@@ -369,13 +440,14 @@ def train(args):
         "training.command": "/usr/bin/python3 tools/train/train.py " + " ".join(sys.argv[1:]),
         "training.recipe": json.dumps({
             "loss": "cross_entropy" + (f" + {args.kl} * KL(truth || layer-2 attention)" if args.kl > 0 else "")
-            + (f" + {args.kl_layer1} * KL(truth || layer-1 attention)" if args.kl_layer1 > 0 else ""),
+            + (f" + {args.kl_layer1} * KL(truth || layer-1 attention)" if args.kl_layer1 > 0 else "")
+            + (f" + {args.threshold_loss} * threshold loss (layer 2)" if args.threshold_loss > 0 else ""),
             "optimiser": "Adam", "lr": args.lr, "weight_decay": args.weight_decay, "batch": args.batch,
             "epochs_max": args.epochs, "patience": args.patience, "best_epoch": best_epoch,
             "epochs_run": len(history), "word_dropout": args.word_dropout,
             "feature_dropout": args.feature_dropout, "plateau_decay": args.plateau_decay, "min_count": args.min_count,
             "val_fraction": args.val_fraction, "seed": args.seed, "threads": args.threads,
-            "border": args.border, "context_kernel": args.context, "position": int(args.position), "feature_rms": round(rms, 4), "torch": torch.__version__, "seconds": round(seconds, 1)}),
+            "border": args.border, "select": args.select, "shift": args.shift, "context_kernel": args.context, "position": int(args.position), "feature_rms": round(rms, 4), "torch": torch.__version__, "seconds": round(seconds, 1)}),
         "training.metrics": json.dumps({"validation": {k: round(x, 5) for k, x in final_val.items()}}),
     }
     if args.note:
