@@ -199,6 +199,64 @@ class FeatureScaleTest(unittest.TestCase):
             for a, b in zip(ref["attention"], out["attention"]):
                 self.assertTrue(torch.allclose(a, b, atol=1e-7))
 
+    def test_shared_frame_forward_with_context_and_position(self):
+        import torch
+        import train
+        from h2rat_py import model as h2m
+        torch.manual_seed(2)
+        net = h2m.H2RAT(vocab_size=12, embed_dim=4, hidden_dim=8, attention_dim=6, context_kernel=3, position=1)
+        with torch.no_grad():
+            for layer in net.attention:  # zero at initialisation; random here so the terms do something
+                layer.position.normal_()
+                layer.context.weight.normal_()
+        frames = torch.rand(2, 196, 512)
+        frame_of = torch.tensor([0, 1, 1])
+        ids = torch.tensor([[2, 3, 4], [5, 6, 0], [7, 0, 0]])
+        lengths = torch.tensor([3, 2, 1])
+        ref = net(ids, lengths, frames[frame_of])
+        out = train.forward_shared(torch, net, ids, lengths, frames, frame_of, 0)
+        for a, b in zip(ref["attention"], out["attention"]):
+            self.assertTrue(torch.allclose(a, b, atol=1e-7))
+        plain = h2m.H2RAT(vocab_size=12, embed_dim=4, hidden_dim=8, attention_dim=6, context_kernel=3, position=1)
+        self.assertTrue(all(float(l.context.weight.abs().max()) == 0 and float(l.position.abs().max()) == 0
+                            for l in plain.attention), "the optional terms must start at zero")
+
+
+class AugmentAndLossTest(unittest.TestCase):
+    def test_shift_moves_features_and_truth_together_and_keeps_the_truth(self):
+        import torch
+        import train
+        g = torch.Generator().manual_seed(0)
+        feats = torch.arange(3 * 196, dtype=torch.float32).reshape(3, 196, 1) + 1
+        frame_of = torch.tensor([0, 0, 1, 2])
+        truth = torch.zeros(4, 196)
+        truth[0:2, [0, 15]] = 0.5   # top-left corner: may move only down and right
+        truth[2, [100, 101]] = 0.5
+        truth[3, 195] = 1.0         # bottom-right corner
+        for _ in range(20):
+            f, t = train.augment_shift(torch, feats, frame_of, truth, 2, g)
+            self.assertTrue(torch.allclose(t.sum(1), torch.ones(4)), "truth moved off the grid")
+            self.assertTrue(torch.equal(t[0], t[1]), "pairs of one frame must move together")
+            for p, fr in enumerate(frame_of.tolist()):
+                # each truth cell now holds the feature value that was under it before the move
+                old = set((feats[fr, truth[p] > 0, 0]).tolist())
+                self.assertEqual(set(f[fr, t[p] > 0, 0].tolist()), old)
+
+    def test_threshold_loss_prefers_the_map_that_scores(self):
+        import torch
+        import train
+        truth = torch.zeros(1, 196)
+        truth[0, [10, 11, 12]] = 1.0 / 3
+        good = torch.full((1, 196), 1e-4)
+        good[0, [10, 11, 12]] = 0.3
+        peaky = torch.full((1, 196), 1e-4)
+        peaky[0, 10], peaky[0, 11], peaky[0, 12] = 0.9, 0.05, 0.03  # A(0.5) = one region of three
+        good, peaky = good / good.sum(), peaky / peaky.sum()
+        self.assertLess(float(train.threshold_loss(torch, good, truth)),
+                        float(train.threshold_loss(torch, peaky, truth)))
+        p, r = metrics.precision_recall(truth.numpy(), good.numpy())
+        self.assertEqual((float(p[0]), float(r[0])), (1.0, 1.0))
+
 
 if __name__ == "__main__":
     unittest.main()
