@@ -219,6 +219,25 @@ void run_lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) 
 
 namespace {
 
+// Calls visit(j, h_j) for every region j with h_j = tanh(W_I V_j + q), q already in s.q: in the exponential
+// form where it is exact (see FrameFeatures; one multiply and a division per element instead of a tanh), else
+// with a full tanh. Column by column, so Eigen vectorises the element-wise work (through a colwise-broadcast
+// expression it falls back to one scalar call per element) and fuses it into what visit does with it.
+template <typename Visit>
+void for_each_hidden(const FrameFeatures& frame, int layer, Scratch& s, Visit visit) {
+  if (frame.exp_exact[layer] && s.q.cwiseAbs().maxCoeff() <= kExpFormLimit) {
+    s.exp_q = (2.f * s.q.array()).exp().matrix();
+    const Matrix& e = frame.projected_exp[layer];
+    for (Eigen::Index j = 0; j < kNumRegions; ++j) {
+      const auto x = e.col(j).array() * s.exp_q.array();
+      visit(j, ((x - 1.f) / (x + 1.f)).matrix());
+    }
+  } else {
+    const Matrix& projected = frame.projected[layer];
+    for (Eigen::Index j = 0; j < kNumRegions; ++j) visit(j, (projected.col(j) + s.q).array().tanh().matrix());
+  }
+}
+
 // With a context term: h_j = tanh(W_I V_j + q) is kept for every region, because region j's score also reads
 // its neighbours' h: score_j = W_P h_j + b_P + sum over the K x K window of C_o h_(j+o), zero outside the grid
 // (PyTorch's Conv2d with padding K/2, a cross-correlation). C h for all regions is one [K*K, k] x [k, 196]
@@ -226,20 +245,7 @@ namespace {
 void context_scores(const AttentionWeights& a, const FrameFeatures& frame, int layer, int kernel, Scratch& s) {
   s.q.noalias() = a.reminder * s.u;
   s.q += a.reminder_bias;
-  // h in the exponential form of the paper path where it is exact (one multiply and a division per element
-  // instead of a tanh: the tanh was 2/3 of this function's time), else tanh.
-  if (frame.exp_exact[layer] && s.q.cwiseAbs().maxCoeff() <= kExpFormLimit) {
-    s.exp_q = (2.f * s.q.array()).exp().matrix();
-    const Matrix& e = frame.projected_exp[layer];
-    for (Eigen::Index j = 0; j < kNumRegions; ++j) {
-      const auto x = e.col(j).array() * s.exp_q.array();
-      s.hidden.col(j) = ((x - 1.f) / (x + 1.f)).matrix();
-    }
-  } else {
-    const Matrix& projected = frame.projected[layer];
-    for (Eigen::Index j = 0; j < kNumRegions; ++j)
-      s.hidden.col(j) = (projected.col(j) + s.q).array().tanh().matrix();
-  }
+  for_each_hidden(frame, layer, s, [&](Eigen::Index j, const auto& h) { s.hidden.col(j) = h; });
   s.scores.noalias() = s.hidden.transpose() * a.score;
   s.scores.array() += a.score_bias;
   tiled_product(a.context, s.hidden, s.context_dots);
@@ -281,20 +287,8 @@ void attend(const Weights& w, const FrameFeatures& frame, int layer, int border,
   } else {
     s.q.noalias() = a.reminder * s.u;
     s.q += a.reminder_bias;
-    // Column by column, so Eigen vectorises the element-wise work (through a colwise-broadcast expression it
-    // falls back to one scalar call per element) and fuses it into the dot. The exponential form as in the
-    // AVX2 kernel where it is exact, else a full tanh.
-    if (frame.exp_exact[layer] && s.q.cwiseAbs().maxCoeff() <= kExpFormLimit) {
-      s.exp_q = (2.f * s.q.array()).exp().matrix();
-      const Matrix& e = frame.projected_exp[layer];
-      for (Eigen::Index j = 0; j < kNumRegions; ++j) {
-        const auto x = e.col(j).array() * s.exp_q.array();
-        s.scores[j] = a.score.dot(((x - 1.f) / (x + 1.f)).matrix()) + a.score_bias;
-      }
-    } else {
-      for (Eigen::Index j = 0; j < kNumRegions; ++j)
-        s.scores[j] = a.score.dot((projected.col(j) + s.q).array().tanh().matrix()) + a.score_bias;
-    }
+    for_each_hidden(frame, layer, s,
+                    [&](Eigen::Index j, const auto& h) { s.scores[j] = a.score.dot(h) + a.score_bias; });
   }
   Eigen::Map<Vector> p(attention, kNumRegions);
   p = s.scores;
