@@ -257,6 +257,27 @@ class AugmentAndLossTest(unittest.TestCase):
         p, r = metrics.precision_recall(truth.numpy(), good.numpy())
         self.assertEqual((float(p[0]), float(r[0])), (1.0, 1.0))
 
+    def test_metric_form_charges_a_false_region_what_the_metric_does(self):
+        import torch
+        import train
+        truth = torch.zeros(1, 196)
+        truth[0, [10, 11, 12]] = 1.0 / 3
+        exact = torch.full((1, 196), 1e-6)
+        exact[0, [10, 11, 12]] = 0.3
+        extra = exact.clone()
+        extra[0, 40] = 0.3  # A(0.5) = H plus one region: precision 3/4, recall 1
+        exact, extra = exact / exact.sum(), extra / extra.sum()
+        loss_exact = float(train.threshold_loss(torch, exact, truth, form="metric"))
+        loss_extra = float(train.threshold_loss(torch, extra, truth, form="metric"))
+        p, r = metrics.precision_recall(truth.numpy(), extra.numpy())
+        self.assertEqual((float(p[0]), float(r[0])), (0.75, 1.0))
+        # the soft loss moves by about the metric's own loss, 1 - (0.75 + 1) / 2 = 0.125 (soft membership of
+        # the peak regions is sigmoid(2 ln 2) = 0.8, not 1, hence the tolerance)
+        self.assertAlmostEqual(loss_extra - loss_exact, 0.125, delta=0.04)
+        # the balanced form barely notices the same false region (it is 1 of 193 outside H)
+        balanced_gap = float(train.threshold_loss(torch, extra, truth)) - float(train.threshold_loss(torch, exact, truth))
+        self.assertLess(balanced_gap, loss_extra - loss_exact)
+
 
 if __name__ == "__main__":
     unittest.main()

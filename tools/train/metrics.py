@@ -17,11 +17,21 @@ import numpy as np
 TAUS = tuple(k / 20 for k in range(21))  # 0.00, 0.05, ..., 1.00 (k/20 so that 0.5 is exact)
 
 
+HUMAN_FRACTION = 0.5  # H = regions whose truth is >= this x its maximum
+
+
+def human_region(truth):
+    """The human region H of each row of truth [N, 196] as a boolean array; numpy arrays or torch tensors (the
+    trainer's metric loss uses the same rule as the evaluation)."""
+    peak = truth.max(axis=1, keepdims=True) if isinstance(truth, np.ndarray) else truth.amax(1, keepdim=True)
+    return truth >= HUMAN_FRACTION * peak
+
+
 def precision_recall(truth: np.ndarray, attention: np.ndarray, tau: float = 0.5):
     """truth, attention: [N, 196] (any positive scale). Returns precision [N], recall [N]."""
     truth = np.asarray(truth, np.float64)
     attention = np.asarray(attention, np.float64)
-    H = truth >= 0.5 * truth.max(axis=1, keepdims=True)
+    H = human_region(truth)
     A = attention >= tau * attention.max(axis=1, keepdims=True)
     both = (A & H).sum(axis=1)
     return both / np.maximum(A.sum(axis=1), 1), both / np.maximum(H.sum(axis=1), 1)

@@ -45,6 +45,9 @@ def parse_args(argv):
                     "by the truth map (0 = off)")
     ap.add_argument("--threshold-loss", type=float, default=0.0,
                     help="weight of the smooth attention-metric loss on layer 2 (threshold_loss; 0 = off)")
+    ap.add_argument("--threshold-form", choices=("balanced", "metric"), default="balanced",
+                    help="balanced: logistic loss averaged over H and over the rest separately; metric: the "
+                         "paper's (precision + recall) / 2 with soft membership of A(0.5)")
     ap.add_argument("--kl-layer1", type=float, default=0.0, help="same for layer 1 (0 = off)")
     ap.add_argument("--epochs", type=int, default=40, help="maximum epochs")
     ap.add_argument("--patience", type=int, default=6, help="stop after this many epochs without a lower validation loss")
@@ -216,7 +219,7 @@ class Pairs:
             yield pairs[start:start + batch]
 
 
-def threshold_loss(torch, p, truth, sharpness=2.0):
+def threshold_loss(torch, p, truth, sharpness=2.0, form="balanced"):
     """The attention metric made smooth: region i is in the robot region A(0.5) when p_i / max p >= 0.5 and in
     the human region H when truth_i / max truth >= 0.5. A logistic loss on z_i = sharpness (ln(p_i / max p) -
     ln 0.5) against [i in H], averaged over H and over the rest separately (|H| is ~3 of 196 regions), then over
@@ -226,13 +229,26 @@ def threshold_loss(torch, p, truth, sharpness=2.0):
     log_ratio = torch.log(p.clamp_min(1e-30))
     log_ratio = log_ratio - log_ratio.max(dim=1, keepdim=True).values
     z = sharpness * (log_ratio - float(np.log(0.5)))
-    human = (truth >= 0.5 * truth.max(dim=1, keepdim=True).values).to(p.dtype)
+    human = metrics.human_region(truth).to(p.dtype)
+    if form == "metric":
+        return soft_metric_loss(torch.sigmoid(z), human)
     inside = (F.softplus(-z) * human).sum(1) / human.sum(1).clamp_min(1)
     outside = (F.softplus(z) * (1 - human)).sum(1) / (1 - human).sum(1).clamp_min(1)
     return (inside + outside).mean()
 
 
-def losses(torch, out, types, truth, kl_weights, threshold_weight=0.0):
+def soft_metric_loss(robot, human):
+    """1 - (precision + recall) / 2 with soft membership robot_i in [0, 1] of A(0.5): precision =
+    sum(robot * human) / sum(robot), recall = sum(robot * human) / sum(human), per sample, then averaged. Unlike
+    the balanced form, one false region costs what it costs the metric (~1/|A| of precision), not 1/193 of an
+    average over the regions outside H."""
+    hit = (robot * human).sum(1)
+    precision = hit / robot.sum(1).clamp_min(1e-6)
+    recall = hit / human.sum(1).clamp_min(1)
+    return 1.0 - 0.5 * (precision + recall).mean()
+
+
+def losses(torch, out, types, truth, kl_weights, threshold_weight=0.0, threshold_form="balanced"):
     """Cross-entropy on the type, the weighted KL(truth || attention) terms (kl_weights = (layer 2, layer 1)) and,
     with threshold_weight > 0, the layer-2 threshold loss; returns (cross-entropy, attention terms)."""
     import torch.nn.functional as F
@@ -243,7 +259,7 @@ def losses(torch, out, types, truth, kl_weights, threshold_weight=0.0):
             log_p = torch.log(out["attention"][layer].clamp_min(1e-12))
             kl = kl + weight * F.kl_div(log_p, truth, reduction="batchmean")
     if threshold_weight > 0:
-        kl = kl + threshold_weight * threshold_loss(torch, out["attention"][1], truth)
+        kl = kl + threshold_weight * threshold_loss(torch, out["attention"][1], truth, form=threshold_form)
     return ce, kl
 
 
@@ -253,7 +269,8 @@ def torch_unique(frames):
     return unique, inverse
 
 
-def evaluate(torch, net, part, border, scale, kl_weights=(0.0, 0.0), batch=256, threshold_weight=0.0):
+def evaluate(torch, net, part, border, scale, kl_weights=(0.0, 0.0), batch=256, threshold_weight=0.0,
+             threshold_form="balanced"):
     net.eval()
     probs, maps, loss = [], [], 0.0
     with torch.no_grad():
@@ -261,7 +278,7 @@ def evaluate(torch, net, part, border, scale, kl_weights=(0.0, 0.0), batch=256, 
             idx = torch.arange(start, min(start + batch, len(part)))
             ids, lengths, feats, frame_of, types, truth = part.batch(idx, scale)
             out = forward_shared(torch, net, ids, lengths, feats, frame_of, border)
-            ce, kl = losses(torch, out, types, truth, kl_weights, threshold_weight)
+            ce, kl = losses(torch, out, types, truth, kl_weights, threshold_weight, threshold_form)
             loss += float(ce + kl) * len(idx)
             probs.append(out["probabilities"])
             maps.append(out["attention"][1])
@@ -337,7 +354,7 @@ def train_epoch(torch, net, optimiser, fit, scale, args, generator, kl_weights):
         if args.shift > 0:
             feats, truth = augment_shift(torch, feats, frame_of, truth, args.shift, generator)
         out = forward_shared(torch, net, ids, lengths, feats, frame_of, args.border)
-        ce, kl = losses(torch, out, types, truth, kl_weights, args.threshold_loss)
+        ce, kl = losses(torch, out, types, truth, kl_weights, args.threshold_loss, args.threshold_form)
         loss = ce + kl
         optimiser.zero_grad()
         loss.backward()
@@ -399,7 +416,8 @@ def train(args):
         net.train()
         t0 = time.time()
         total, total_ce, total_kl = train_epoch(torch, net, optimiser, fit, scale, args, generator, kl_weights)
-        v = evaluate(torch, net, val, args.border, scale, kl_weights, threshold_weight=args.threshold_loss)
+        v = evaluate(torch, net, val, args.border, scale, kl_weights, threshold_weight=args.threshold_loss,
+                     threshold_form=args.threshold_form)
         history.append({"epoch": epoch, "loss": total, "cross_entropy": total_ce,
                         "kl": total_kl, "seconds": round(time.time() - t0, 2), **{f"val_{k}": round(x, 5)
                         for k, x in v.items()}})
@@ -441,13 +459,14 @@ def train(args):
         "training.recipe": json.dumps({
             "loss": "cross_entropy" + (f" + {args.kl} * KL(truth || layer-2 attention)" if args.kl > 0 else "")
             + (f" + {args.kl_layer1} * KL(truth || layer-1 attention)" if args.kl_layer1 > 0 else "")
-            + (f" + {args.threshold_loss} * threshold loss (layer 2)" if args.threshold_loss > 0 else ""),
+            + (f" + {args.threshold_loss} * threshold loss ({args.threshold_form}, layer 2)"
+               if args.threshold_loss > 0 else ""),
             "optimiser": "Adam", "lr": args.lr, "weight_decay": args.weight_decay, "batch": args.batch,
             "epochs_max": args.epochs, "patience": args.patience, "best_epoch": best_epoch,
             "epochs_run": len(history), "word_dropout": args.word_dropout,
             "feature_dropout": args.feature_dropout, "plateau_decay": args.plateau_decay, "min_count": args.min_count,
             "val_fraction": args.val_fraction, "seed": args.seed, "threads": args.threads,
-            "border": args.border, "select": args.select, "shift": args.shift, "context_kernel": args.context, "position": int(args.position), "feature_rms": round(rms, 4), "torch": torch.__version__, "seconds": round(seconds, 1)}),
+            "border": args.border, "select": args.select, "threshold_form": args.threshold_form, "shift": args.shift, "context_kernel": args.context, "position": int(args.position), "feature_rms": round(rms, 4), "torch": torch.__version__, "seconds": round(seconds, 1)}),
         "training.metrics": json.dumps({"validation": {k: round(x, 5) for k, x in final_val.items()}}),
     }
     if args.note:
