@@ -6,13 +6,14 @@
 #   bash models/make-h2rat-jaco.sh [DATA_DIR]      # after tools/install-deps.sh and tools/build.sh
 #
 # Steps and their cost on a 2-core AVX2 machine (measured for the shipped model, see models/README.md):
-#   1. h2rat_sim generate: 12,160 episodes of the sixteen cases (760 scene seeds from 1000; odd seeds = test),
-#      frames + truth + index in DATA_DIR (default data/sim; about 400 MB). ~23 min.
+#   1. h2rat_sim generate: 9,280 episodes of the sixteen cases (580 scene seeds from 1000; odd seeds = test),
+#      frames + truth + index in DATA_DIR (default data/sim; about 500 MB). ~18 min.
 #   2. tools/train/make_pairs.py: four generated reminders per frame (tools/reminders), seeded. Seconds.
 #   3. h2rat_extract: VGG16 pool5 features of every frame with the engine's default trunk backend in fp32,
-#      cached as fp16 (2.4 GB). The slow step: ~1.25 s per frame per core, ~2 h for 12,033 frames. Resumable.
+#      cached as fp16 (1.8 GB). The slow step: ~1.4-1.9 s per frame per core, ~2 h for 9,185 frames on
+#      one process (split it in shards to use more cores: models/README.md, "Redo it"). Resumable.
 #   4. tools/train/train.py: the head on the train split (15% of its seeds held out for early stopping),
-#      with the recipe the model card names. ~20 min (1,214 s for the shipped model).
+#      with the recipe the model card names. ~30 min on one thread.
 #   5. tools/train/correction_table.py: embeds the correction table of h2rat_sim correction-table (issue 9)
 #      when models/correction-table.json exists.
 #   6. h2rat_eval on the test split (and on the human development reminders when ../shared has them).
@@ -26,9 +27,10 @@ out=${H2RAT_MODEL_OUT:-$root/models/h2rat-jaco.safetensors}
 py=/usr/bin/python3
 
 # The recipe of the shipped model (models/README.md says why this one).
-TRAIN_ARGS=(--kl 1 --seed 1 --threads 1 --patience 5)
+TRAIN_ARGS=(--kl 1 --seed 1 --threads 1 --context 3 --position --threshold-loss 3 --select score --patience 6
+            --epochs 36)
 
-"$build/apps/h2rat_sim/h2rat_sim" generate --out "$data" --per-case 760 --seed 1000 || \
+"$build/apps/h2rat_sim/h2rat_sim" generate --out "$data" --per-case 580 --seed 1000 || \
   echo "make-h2rat-jaco: some episodes found no reminder moment (see $data/failures.log); going on without them"
 $py "$root/tools/train/make_pairs.py" "$data" --per-sample 4
 # fp32 features, as the shipped model was trained on: on a CPU with VNNI or AMX the engine's `auto` precision
