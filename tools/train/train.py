@@ -224,7 +224,8 @@ def threshold_loss(torch, p, truth, sharpness=2.0, form="balanced"):
     the human region H when truth_i / max truth >= 0.5. A logistic loss on z_i = sharpness (ln(p_i / max p) -
     ln 0.5) against [i in H], averaged over H and over the rest separately (|H| is ~3 of 196 regions), then over
     the samples. KL(truth || p) puts the attention mass in the right place; this decides which regions pass the
-    threshold, the part of the metric KL leaves loose (the maps come out peakier than H)."""
+    threshold, the part of the metric KL leaves loose (the maps come out peakier than H). form="metric" scores
+    the same soft membership sigmoid(z_i) with the metric itself instead (soft_metric_loss)."""
     import torch.nn.functional as F
     log_ratio = torch.log(p.clamp_min(1e-30))
     log_ratio = log_ratio - log_ratio.max(dim=1, keepdim=True).values
