@@ -279,5 +279,59 @@ class AugmentAndLossTest(unittest.TestCase):
         self.assertLess(balanced_gap, loss_extra - loss_exact)
 
 
+def random_net(seed, **dims):
+    import torch
+    from h2rat_py import model as h2m
+    torch.manual_seed(seed)
+    net = h2m.H2RAT(vocab_size=12, embed_dim=4, hidden_dim=8, attention_dim=6, context_kernel=3, position=1)
+    with torch.no_grad():
+        for layer in net.attention:  # the optional terms start at zero; random here so the division must reach them
+            layer.position.normal_()
+            layer.context.weight.normal_()
+            layer.score.weight.mul_(8)  # peaky maps, as the metric form of the threshold loss leaves them
+    return net
+
+
+class CalibrationTest(unittest.TestCase):
+    def test_temperature_moves_the_threshold_exactly(self):
+        import torch
+        import train
+        net = random_net(3)
+        frames = torch.rand(3, 196, 512)
+        ids = torch.tensor([[2, 3, 4], [5, 6, 0], [7, 0, 0]])
+        lengths = torch.tensor([3, 2, 1])
+        before = net(ids, lengths, frames)["attention"][1].detach().numpy()
+        train.divide_attention_scores(torch, net.attention[1], 2.0)
+        after = net(ids, lengths, frames)["attention"][1].detach().numpy()
+        for tau in (0.3, 0.5, 0.8):  # A_after(tau) = A_before(tau ** 2), region for region
+            a = after >= tau * after.max(1, keepdims=True)
+            b = before >= (tau ** 2) * before.max(1, keepdims=True)
+            self.assertTrue((a == b).all())
+        self.assertFalse(np.allclose(before, after))
+
+    def test_calibration_finds_the_temperature_of_the_truth(self):
+        import torch
+        import train
+        net = random_net(4)
+        rng = np.random.default_rng(4)
+        frames = rng.random((6, 196, 512)).astype(np.float16)
+        ids = [list(rng.integers(2, 12, size=rng.integers(2, 6))) for _ in range(24)]
+        frame_of = [i % 6 for i in range(24)]
+        part = train.Pairs.from_arrays(torch, frames, ids, frame_of, [0] * 24, np.zeros((24, 196)))
+        # the truth and the labels are what the network itself says at T = 2: T = 2 scores 1 on both
+        target = random_net(4)
+        train.divide_attention_scores(torch, target.attention[1], 2.0)
+        with torch.no_grad():
+            out = train.forward_shared(torch, target, part.ids, part.lengths, part.features.float(), part.frame, 0)
+        part.truth = out["attention"][1].float()
+        part.types = out["probabilities"].argmax(-1)
+        t, table = train.calibrate_temperature(torch, net, part, 0, 1.0)
+        self.assertEqual(t, 2.0)
+        self.assertEqual(len(table), len(train.CALIBRATION_TEMPERATURES))
+        v = train.evaluate(torch, net, part, 0, 1.0)  # the chosen temperature is folded into the network
+        self.assertEqual((v["type_accuracy"], v["attention_accuracy"]), (1.0, 1.0))
+        self.assertLess(min(a for T, _, a in table if T != 2.0), 1.0)
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -48,6 +48,13 @@ def parse_args(argv):
     ap.add_argument("--threshold-form", choices=("balanced", "metric"), default="balanced",
                     help="balanced: logistic loss averaged over H and over the rest separately; metric: the "
                          "paper's (precision + recall) / 2 with soft membership of A(0.5)")
+    ap.add_argument("--threshold-sharpness", type=float, default=2.0,
+                    help="slope of the soft membership sigmoid(sharpness (ln(p_i / max p) - ln 0.5)) in the "
+                         "threshold loss (larger = closer to the hard threshold, weaker gradients away from it)")
+    ap.add_argument("--calibrate", action="store_true",
+                    help="after training, choose a temperature T of the layer-2 attention (scores / T) on the "
+                         "validation seeds by the validation score and fold it into W_P, b_P and C of layer 2 "
+                         "(T = 1 unless another is better): the metric form's maps come out peakier than H")
     ap.add_argument("--kl-layer1", type=float, default=0.0, help="same for layer 1 (0 = off)")
     ap.add_argument("--epochs", type=int, default=40, help="maximum epochs")
     ap.add_argument("--patience", type=int, default=6, help="stop after this many epochs without a lower validation loss")
@@ -72,9 +79,10 @@ def parse_args(argv):
                     help="multiply the learning rate by this when the validation loss has not improved for two "
                          "epochs (1 = constant rate): at a fixed 2e-3 the validation loss swings by 0.1 between "
                          "epochs late in training")
-    ap.add_argument("--select", choices=("loss", "score"), default="loss",
+    ap.add_argument("--select", choices=("loss", "score", "calibrated"), default="loss",
                     help="early stopping and export on the validation loss, or on the validation score "
-                         "(type accuracy + attention accuracy) / 2")
+                         "(type accuracy + attention accuracy) / 2, or on that score with the attention accuracy "
+                         "the best temperature would give (with --calibrate, the score of the exported model)")
     ap.add_argument("--shift", type=int, default=0,
                     help="translation augmentation: move each training frame's features and truth by up to this "
                          "many regions (0 = off); the truth is never moved off the grid")
@@ -249,7 +257,8 @@ def soft_metric_loss(robot, human):
     return 1.0 - 0.5 * (precision + recall).mean()
 
 
-def losses(torch, out, types, truth, kl_weights, threshold_weight=0.0, threshold_form="balanced"):
+def losses(torch, out, types, truth, kl_weights, threshold_weight=0.0, threshold_form="balanced",
+           threshold_sharpness=2.0):
     """Cross-entropy on the type, the weighted KL(truth || attention) terms (kl_weights = (layer 2, layer 1)) and,
     with threshold_weight > 0, the layer-2 threshold loss; returns (cross-entropy, attention terms)."""
     import torch.nn.functional as F
@@ -260,7 +269,8 @@ def losses(torch, out, types, truth, kl_weights, threshold_weight=0.0, threshold
             log_p = torch.log(out["attention"][layer].clamp_min(1e-12))
             kl = kl + weight * F.kl_div(log_p, truth, reduction="batchmean")
     if threshold_weight > 0:
-        kl = kl + threshold_weight * threshold_loss(torch, out["attention"][1], truth, form=threshold_form)
+        kl = kl + threshold_weight * threshold_loss(torch, out["attention"][1], truth, sharpness=threshold_sharpness,
+                                                    form=threshold_form)
     return ce, kl
 
 
@@ -271,7 +281,7 @@ def torch_unique(frames):
 
 
 def evaluate(torch, net, part, border, scale, kl_weights=(0.0, 0.0), batch=256, threshold_weight=0.0,
-             threshold_form="balanced"):
+             threshold_form="balanced", threshold_sharpness=2.0):
     net.eval()
     probs, maps, loss = [], [], 0.0
     with torch.no_grad():
@@ -279,16 +289,67 @@ def evaluate(torch, net, part, border, scale, kl_weights=(0.0, 0.0), batch=256, 
             idx = torch.arange(start, min(start + batch, len(part)))
             ids, lengths, feats, frame_of, types, truth = part.batch(idx, scale)
             out = forward_shared(torch, net, ids, lengths, feats, frame_of, border)
-            ce, kl = losses(torch, out, types, truth, kl_weights, threshold_weight, threshold_form)
+            ce, kl = losses(torch, out, types, truth, kl_weights, threshold_weight, threshold_form,
+                            threshold_sharpness)
             loss += float(ce + kl) * len(idx)
             probs.append(out["probabilities"])
             maps.append(out["attention"][1])
     predicted = torch.cat(probs).argmax(-1).numpy()
     attention = torch.cat(maps).numpy()
     labels = part.types.numpy()
-    summary = metrics.attention_summary(part.truth.numpy(), attention, labels)
+    truth = part.truth.numpy()
+    summary = metrics.attention_summary(truth, attention, labels)
+    # What --calibrate could reach from this map: A(0.5) after a temperature T is A(0.5 ** T) now (the type is
+    # left as it is; calibrate_temperature measures it exactly).
+    reachable = max(metrics.attention_summary(truth, attention, labels, tau=0.5 ** t)["accuracy"]
+                    for t in CALIBRATION_TEMPERATURES)
     return {"type_accuracy": metrics.type_accuracy(predicted, labels), "attention_accuracy": summary["accuracy"],
-            "precision": summary["precision"], "recall": summary["recall"], "loss": loss / len(part)}
+            "precision": summary["precision"], "recall": summary["recall"], "loss": loss / len(part),
+            "attention_accuracy_calibrated": reachable}
+
+
+def divide_attention_scores(torch, layer, temperature):
+    """Divides one attention layer's whole score (W_P h + b_P + C * h) by temperature, in place: the layer's map
+    becomes softmax(s / T), so its region A(tau) becomes the old map's A(tau ** T) (p_i / max p >= tau <=>
+    s_i - max s >= T ln tau). Nothing else in the network changes; the file format does not either."""
+    with torch.no_grad():
+        layer.score.weight.div_(temperature)
+        layer.score.bias.div_(temperature)
+        if layer.context is not None:
+            layer.context.weight.div_(temperature)
+
+
+CALIBRATION_TEMPERATURES = tuple(0.5 + 0.125 * i for i in range(21))  # 0.5 .. 3.0
+
+
+def calibrate_temperature(torch, net, val, border, scale, temperatures=CALIBRATION_TEMPERATURES):
+    """Chooses the layer-2 temperature with the best validation score ((type + attention accuracy) / 2), folds it
+    in and returns (T, [(T, type accuracy, attention accuracy), ...]). Why: a loss can place the attention well
+    and still leave its softmax too peaky or too flat for the metric's fixed threshold 0.5 (the metric form of
+    the threshold loss: precision 0.90, recall 0.72); the temperature moves the threshold without moving the
+    ranking of the regions. T = 1 is kept unless another is better by more than 1e-4. The type answer sees the
+    new map too (v = sum p_i V_i), so the score, not the attention alone, decides."""
+    layer = net.attention[-1]
+    original = {k: t.clone() for k, t in layer.state_dict().items()}
+    table, best_t, best_score = [], 1.0, None
+    for t in temperatures:
+        layer.load_state_dict(original)
+        divide_attention_scores(torch, layer, t)
+        v = evaluate(torch, net, val, border, scale)
+        score = (v["type_accuracy"] + v["attention_accuracy"]) / 2
+        table.append((t, round(v["type_accuracy"], 5), round(v["attention_accuracy"], 5)))
+        print(f"calibrate: T {t:.3f}  type {v['type_accuracy']:.4f} attention {v['attention_accuracy']:.4f} "
+              f"score {score:.4f}", file=sys.stderr, flush=True)
+        if t == 1.0:
+            one_score = score
+        if best_score is None or score > best_score:
+            best_t, best_score = t, score
+    if best_score <= one_score + 1e-4:
+        best_t = 1.0
+    layer.load_state_dict(original)
+    if best_t != 1.0:
+        divide_attention_scores(torch, layer, best_t)
+    return best_t, table
 
 
 def evaluate_model(directory, model_path, split="test", features=None, border=0, threads=2):
@@ -355,7 +416,8 @@ def train_epoch(torch, net, optimiser, fit, scale, args, generator, kl_weights):
         if args.shift > 0:
             feats, truth = augment_shift(torch, feats, frame_of, truth, args.shift, generator)
         out = forward_shared(torch, net, ids, lengths, feats, frame_of, args.border)
-        ce, kl = losses(torch, out, types, truth, kl_weights, args.threshold_loss, args.threshold_form)
+        ce, kl = losses(torch, out, types, truth, kl_weights, args.threshold_loss, args.threshold_form,
+                        args.threshold_sharpness)
         loss = ce + kl
         optimiser.zero_grad()
         loss.backward()
@@ -411,19 +473,23 @@ def train(args):
     # still rising at 14). The score is never the only thing trained on, so an untrained near-uniform map
     # (attention ~0.5, recall 1) cannot win it against a trained epoch.
     def criterion(v):
-        return v["loss"] if args.select == "loss" else -(v["type_accuracy"] + v["attention_accuracy"]) / 2
+        if args.select == "loss":
+            return v["loss"]
+        attention = v["attention_accuracy_calibrated" if args.select == "calibrated" else "attention_accuracy"]
+        return -(v["type_accuracy"] + attention) / 2
     best, best_state, best_epoch, history, stale = float("inf"), None, 0, [], 0
     for epoch in range(1, args.epochs + 1):
         net.train()
         t0 = time.time()
         total, total_ce, total_kl = train_epoch(torch, net, optimiser, fit, scale, args, generator, kl_weights)
         v = evaluate(torch, net, val, args.border, scale, kl_weights, threshold_weight=args.threshold_loss,
-                     threshold_form=args.threshold_form)
+                     threshold_form=args.threshold_form, threshold_sharpness=args.threshold_sharpness)
         history.append({"epoch": epoch, "loss": total, "cross_entropy": total_ce,
                         "kl": total_kl, "seconds": round(time.time() - t0, 2), **{f"val_{k}": round(x, 5)
                         for k, x in v.items()}})
         print(f"epoch {epoch:3d}  loss {total:.4f} (ce {total_ce:.4f} kl {total_kl:.4f})  "
-              f"val loss {v['loss']:.4f} type {v['type_accuracy']:.4f} attention {v['attention_accuracy']:.4f}  "
+              f"val loss {v['loss']:.4f} type {v['type_accuracy']:.4f} attention {v['attention_accuracy']:.4f} "
+              f"(calibrated {v['attention_accuracy_calibrated']:.4f})  "
               f"{time.time() - t0:.1f} s", file=sys.stderr, flush=True)
         if criterion(v) < best - 1e-6:
             best, best_epoch, stale = criterion(v), epoch, 0
@@ -439,6 +505,11 @@ def train(args):
                       file=sys.stderr)
                 break
     net.load_state_dict(best_state)
+    temperature, calibration = 1.0, []
+    if args.calibrate:
+        temperature, calibration = calibrate_temperature(torch, net, val, args.border, scale)
+        print(f"train.py: layer-2 attention temperature {temperature:.3f} (chosen on the validation seeds)",
+              file=sys.stderr)
     final_val = evaluate(torch, net, val, args.border, scale)
     with torch.no_grad():
         net.image_proj.weight.mul_(scale)
@@ -467,7 +538,9 @@ def train(args):
             "epochs_run": len(history), "word_dropout": args.word_dropout,
             "feature_dropout": args.feature_dropout, "plateau_decay": args.plateau_decay, "min_count": args.min_count,
             "val_fraction": args.val_fraction, "seed": args.seed, "threads": args.threads,
-            "border": args.border, "select": args.select, "threshold_form": args.threshold_form, "shift": args.shift, "context_kernel": args.context, "position": int(args.position), "feature_rms": round(rms, 4), "torch": torch.__version__, "seconds": round(seconds, 1)}),
+            "border": args.border, "select": args.select, "threshold_form": args.threshold_form,
+            "threshold_sharpness": args.threshold_sharpness, "attention_temperature": temperature,
+            "calibration": calibration, "shift": args.shift, "context_kernel": args.context, "position": int(args.position), "feature_rms": round(rms, 4), "torch": torch.__version__, "seconds": round(seconds, 1)}),
         "training.metrics": json.dumps({"validation": {k: round(x, 5) for k, x in final_val.items()}}),
     }
     if args.note:
