@@ -13,7 +13,8 @@
 #      cached as fp16 (1.8 GB). The slow step: ~1.4-1.9 s per frame per core, ~2 h for 9,185 frames on
 #      one process (split it in shards to use more cores: models/README.md, "Redo it"). Resumable.
 #   4. tools/train/train.py: the head on the train split (15% of its seeds held out for early stopping),
-#      with the recipe the model card names. ~30 min on one thread.
+#      with the recipe the model card names, and the layer-2 attention temperature
+#      chosen on the held-out seeds (--calibrate). ~36 min on one thread.
 #   5. tools/train/correction_table.py: embeds the correction table of h2rat_sim correction-table (issue 9)
 #      when models/correction-table.json exists.
 #   6. h2rat_eval on the test split (and on the human development reminders when ../shared has them).
@@ -25,10 +26,13 @@ build=${H2RAT_BUILD_DIR:-$root/build}
 data=${1:-$root/data/sim}
 out=${H2RAT_MODEL_OUT:-$root/models/h2rat-jaco.safetensors}
 py=/usr/bin/python3
+# One BLAS/OpenMP thread beside train.py --threads 1: the shipped run was made so, and the same seed then gives
+# the same weights bit for bit (measured: a rerun matched the earlier run's losses epoch for epoch).
+export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1
 
 # The recipe of the shipped model (models/README.md says why this one).
-TRAIN_ARGS=(--kl 1 --seed 1 --threads 1 --context 3 --position --threshold-loss 3 --select score --patience 6
-            --epochs 36)
+TRAIN_ARGS=(--kl 1 --seed 1 --threads 1 --context 3 --position --threshold-loss 3 --threshold-form metric
+            --select calibrated --calibrate --plateau-decay 0.5 --patience 8 --epochs 50)
 
 "$build/apps/h2rat_sim/h2rat_sim" generate --out "$data" --per-case 580 --seed 1000 || \
   echo "make-h2rat-jaco: some episodes found no reminder moment (see $data/failures.log); going on without them"
