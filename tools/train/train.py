@@ -322,6 +322,10 @@ def divide_attention_scores(torch, layer, temperature):
 CALIBRATION_TEMPERATURES = tuple(0.5 + 0.125 * i for i in range(21))  # 0.5 .. 3.0
 
 
+def table_score(table, t):
+    return next((typ + att) / 2 for T, typ, att in table if T == t)
+
+
 def calibrate_temperature(torch, net, val, border, scale, temperatures=CALIBRATION_TEMPERATURES):
     """Chooses the layer-2 temperature with the best validation score ((type + attention accuracy) / 2), folds it
     in and returns (T, [(T, type accuracy, attention accuracy), ...]). Why: a loss can place the attention well
@@ -340,11 +344,9 @@ def calibrate_temperature(torch, net, val, border, scale, temperatures=CALIBRATI
         table.append((t, round(v["type_accuracy"], 5), round(v["attention_accuracy"], 5)))
         print(f"calibrate: T {t:.3f}  type {v['type_accuracy']:.4f} attention {v['attention_accuracy']:.4f} "
               f"score {score:.4f}", file=sys.stderr, flush=True)
-        if t == 1.0:
-            one_score = score
         if best_score is None or score > best_score:
             best_t, best_score = t, score
-    if best_score <= one_score + 1e-4:
+    if 1.0 in temperatures and best_score <= table_score(table, 1.0) + 1e-4:
         best_t = 1.0
     layer.load_state_dict(original)
     if best_t != 1.0:
