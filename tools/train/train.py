@@ -281,7 +281,9 @@ def torch_unique(frames):
 
 
 def evaluate(torch, net, part, border, scale, kl_weights=(0.0, 0.0), batch=256, threshold_weight=0.0,
-             threshold_form="balanced", threshold_sharpness=2.0):
+             threshold_form="balanced", threshold_sharpness=2.0, reachable=False):
+    """Validation numbers of one part; reachable=True adds attention_accuracy_calibrated, the attention accuracy
+    the best temperature of CALIBRATION_TEMPERATURES would give (for --select calibrated)."""
     net.eval()
     probs, maps, loss = [], [], 0.0
     with torch.no_grad():
@@ -299,13 +301,15 @@ def evaluate(torch, net, part, border, scale, kl_weights=(0.0, 0.0), batch=256, 
     labels = part.types.numpy()
     truth = part.truth.numpy()
     summary = metrics.attention_summary(truth, attention, labels)
-    # What --calibrate could reach from this map: A(0.5) after a temperature T is A(0.5 ** T) now (the type is
-    # left as it is; calibrate_temperature measures it exactly).
-    reachable = max(metrics.attention_summary(truth, attention, labels, tau=0.5 ** t)["accuracy"]
-                    for t in CALIBRATION_TEMPERATURES)
-    return {"type_accuracy": metrics.type_accuracy(predicted, labels), "attention_accuracy": summary["accuracy"],
-            "precision": summary["precision"], "recall": summary["recall"], "loss": loss / len(part),
-            "attention_accuracy_calibrated": reachable}
+    result = {"type_accuracy": metrics.type_accuracy(predicted, labels), "attention_accuracy": summary["accuracy"],
+              "precision": summary["precision"], "recall": summary["recall"], "loss": loss / len(part)}
+    if reachable:
+        # A(0.5) after a temperature T is A(0.5 ** T) now (the type is left as it is; calibrate_temperature
+        # measures it exactly).
+        result["attention_accuracy_calibrated"] = max(
+            metrics.attention_summary(truth, attention, labels, tau=0.5 ** t)["accuracy"]
+            for t in CALIBRATION_TEMPERATURES)
+    return result
 
 
 def divide_attention_scores(torch, layer, temperature):
@@ -485,7 +489,7 @@ def train(args):
         t0 = time.time()
         total, total_ce, total_kl = train_epoch(torch, net, optimiser, fit, scale, args, generator, kl_weights)
         v = evaluate(torch, net, val, args.border, scale, kl_weights, threshold_weight=args.threshold_loss,
-                     threshold_form=args.threshold_form, threshold_sharpness=args.threshold_sharpness)
+                     threshold_form=args.threshold_form, threshold_sharpness=args.threshold_sharpness, reachable=True)
         history.append({"epoch": epoch, "loss": total, "cross_entropy": total_ce,
                         "kl": total_kl, "seconds": round(time.time() - t0, 2), **{f"val_{k}": round(x, 5)
                         for k, x in v.items()}})
