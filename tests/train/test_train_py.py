@@ -279,7 +279,7 @@ class AugmentAndLossTest(unittest.TestCase):
         self.assertLess(balanced_gap, loss_extra - loss_exact)
 
 
-def random_net(seed, **dims):
+def random_net(seed):
     import torch
     from h2rat_py import model as h2m
     torch.manual_seed(seed)
