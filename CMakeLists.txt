@@ -43,6 +43,8 @@ if(H2RAT_WITH_ONEDNN AND NOT dnnl_FOUND)
   message(FATAL_ERROR "H2RAT_WITH_ONEDNN=ON but oneDNN (libdnnl-dev) was not found")
 endif()
 find_package(CLI11 CONFIG REQUIRED)
+# The Python module and the ROS 1 node: H2RAT_BUILD_PYTHON, H2RAT_BUILD_ROS (cmake/H2ratRobotStack.cmake).
+include(H2ratRobotStack)
 
 set(H2RAT_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -60,4 +62,4 @@ if(H2RAT_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt
 endif()
 
 message(STATUS "h2rat ${PROJECT_VERSION}: sim=${H2RAT_BUILD_SIM} onednn=${H2RAT_WITH_ONEDNN} "
-               "sanitize=${H2RAT_SANITIZE} tests=${H2RAT_BUILD_TESTS}")
+               "sanitize=${H2RAT_SANITIZE} tests=${H2RAT_BUILD_TESTS} python=${H2RAT_BUILD_PYTHON} ros=${H2RAT_BUILD_ROS}")

@@ -19,6 +19,9 @@ packages=(
   # training, export and reference tools (Debian's /usr/bin/python3)
   python3 python3-numpy python3-torch python3-onnx python3-h5py python3-pip python3-venv
   libopenblas0-pthread
+  # the Python module (pybind11; its tests: pytest, OpenCV's Python) and the ROS 1 node and its test
+  pybind11-dev python3-dev python3-pytest python3-opencv
+  libroscpp-dev libstd-msgs-dev libsensor-msgs-dev python3-rospy python3-rosmaster python3-std-msgs python3-sensor-msgs
 )
 
 missing=()
