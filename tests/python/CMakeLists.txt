@@ -9,11 +9,11 @@ set(_h2rat_py_env "PYTHONPATH=$<TARGET_FILE_DIR:h2rat_python>" "H2RAT_INFER=$<TA
                   "H2RAT_SOURCE_DIR=${H2RAT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
 foreach(t parity bad_input)
   add_test(NAME python_${t}
-           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py
+           COMMAND ${H2RAT_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py
            WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
   set_tests_properties(python_${t} PROPERTIES LABELS parity TIMEOUT 600 ENVIRONMENT "${_h2rat_py_env}")
 endforeach()
 add_test(NAME python_install
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_python_install.sh ${CMAKE_BINARY_DIR} ${H2RAT_SOURCE_DIR}
-                 ${Python_EXECUTABLE})
+                 ${H2RAT_PYTHON_EXECUTABLE})
 set_tests_properties(python_install PROPERTIES LABELS parity TIMEOUT 600)
