@@ -80,6 +80,13 @@ endif()
 
 # ---- CPack: a Debian 12 package ---------------------------------------------------------------------------
 set(CPACK_GENERATOR DEB)
+# One package of every install component but Ros: the ROS node (apps/h2rat_ros) would make the package depend on
+# ROS for everyone; `cmake --install` installs it. The Python module (component Python) is in.
+set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_COMPONENTS_GROUPING ALL_COMPONENTS_IN_ONE)
+get_cmake_property(_h2rat_components COMPONENTS)
+list(REMOVE_ITEM _h2rat_components Ros)
+set(CPACK_COMPONENTS_ALL ${_h2rat_components})
 set(CPACK_PACKAGE_NAME h2rat)
 set(CPACK_PACKAGE_VENDOR "h2rat")
 set(CPACK_PACKAGE_CONTACT "h2rat maintainers <h2rat@localhost>")

@@ -21,7 +21,9 @@
 #    from the installed assets, the tests/install/consumer project builds with CMake (find_package) and
 #    with pkg-config against /usr and runs, then (unless H2RAT_PKGCHECK_TRUNK=0) the installed
 #    get-vgg16-trunk.sh downloads and exports the trunk and h2rat_infer answers a reminder on the rendered
-#    frame (--json, --overlay), and finally `apt-get purge h2rat` removes the package and the trunk files.
+#    frame (--json, --overlay), the Python module (in /usr/lib/python3/dist-packages, when built) gives the same
+#    probabilities with the README's example (without the trunk: it imports and names the set-up script),
+#    and finally `apt-get purge h2rat` removes the package and the trunk files.
 #    The workplace's proxy CA (/usr/local/share/ca-certificates/*.crt), when present, goes into the root's
 #    trust store first so pip can reach PyPI. The whole log is kept in build-deb/package-check-fresh.log.
 #
@@ -85,6 +87,14 @@ if [ -f "$repo/models/h2rat-jaco.safetensors" ]; then
 else
   say "no models/h2rat-jaco.safetensors in the tree yet: package without a shipped model"
 fi
+# The Python module (built where pybind11-dev is installed) in Debian's place for /usr/bin/python3; the ROS node
+# stays out of the package (it would pull ROS in for everyone).
+pymodule=$(cd "$tmp/x" && ls usr/lib/python3/dist-packages/h2rat.cpython-*.so 2>/dev/null | head -1 || true)
+if dpkg -s pybind11-dev > /dev/null 2>&1; then
+  [ -n "$pymodule" ] || die "no Python module usr/lib/python3/dist-packages/h2rat.cpython-*.so in the package"
+fi
+[ -z "$pymodule" ] || say "Python module: /$pymodule"
+! has usr/bin/h2rat_ros || die "the ROS node h2rat_ros is in the package (its component Ros is left out)"
 if has usr/bin/h2rat_sim; then
   need usr/share/h2rat/sim/jaco2/j2n6s300.urdf
   need usr/share/h2rat/sim/scene/cup.obj
@@ -225,8 +235,38 @@ if [ "${H2RAT_PKGCHECK_TRUNK:-1}" != 0 ]; then
      --json --overlay /tmp/overlay.png "${flags[@]}") > /tmp/answer.json || fail "h2rat_infer with the trunk exited $?"
   head -c 400 /tmp/answer.json; echo
   grep -q '"type"' /tmp/answer.json && [ -s /tmp/overlay.png ] || fail "no answer or no overlay"
+  if [ -n "$(ls /usr/lib/python3/dist-packages/h2rat.cpython-*.so 2>/dev/null)" ]; then
+    step "the Python module: the README's example, equal to h2rat_infer --json within 1e-5"
+    apt_get install --no-install-recommends python3-opencv > /tmp/apt-cv.log || { tail -20 /tmp/apt-cv.log; fail "python3-opencv"; }
+    (cd /tmp && python3 - $frame /tmp/answer.json $shipped <<'PY') || fail "the Python module's answer"
+import json, sys
+import cv2, h2rat
+frame, infer, shipped = sys.argv[1], sys.argv[2], sys.argv[3] == "1"
+assert h2rat.__file__.startswith("/usr/lib/python3/dist-packages/"), h2rat.__file__
+answer = h2rat.Engine(threads=2, allow_trunk_mismatch=not shipped).assess(
+    cv2.imread(frame), "your fingers won't close around that cup")
+print(answer["type"], answer["probabilities"])
+cli = json.load(open(infer))
+worst = max(abs(answer["probabilities"][k] - v) for k, v in cli["probabilities"].items())
+assert answer["type"] == cli["type"] and worst <= 1e-5, (answer["probabilities"], cli["probabilities"])
+print(f"h2rat (Python) = h2rat_infer --json: largest probability difference {worst:.2g}")
+PY
+  fi
 else
   echo "H2RAT_PKGCHECK_TRUNK=0: trunk download skipped"
+  if [ -n "$(ls /usr/lib/python3/dist-packages/h2rat.cpython-*.so 2>/dev/null)" ]; then
+    step "the Python module imports, finds the default model and says the trunk is missing"
+    (cd /tmp && python3 - <<'PY') || fail "the Python module"
+import h2rat
+try:
+    h2rat.Engine()
+except h2rat.Error as e:
+    print(f"h2rat.Error ({e.code}): {e}")
+    assert e.code == "bad_trunk" and "get-vgg16-trunk.sh" in str(e), e
+else:
+    raise AssertionError("h2rat.Engine() worked without a trunk")
+PY
+  fi
 fi
 
 step "apt-get purge h2rat removes the package and the trunk files the script wrote"

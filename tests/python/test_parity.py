@@ -1,5 +1,10 @@
 """The module answers as h2rat_infer --json does, on the committed simulator frames (same keys, probabilities
 and attention within 1e-5), whatever the way the frame is given (image, EncodedFrame, strided view, Monitor)."""
+import ast
+import os
+import re
+import subprocess
+import sys
 import threading
 import time
 
@@ -42,6 +47,30 @@ def test_readme_example_equals_h2rat_infer_json(h2rat, engine):
     assert py["type"] in h2rat.TYPES
     assert sum(py["probabilities"].values()) == pytest.approx(1.0, abs=1e-5)
     assert py["timing_ms"]["encode"] > 0
+
+
+def readme_python_line():
+    """The Python code of the README's `PYTHONPATH=build/apps/h2rat_python /usr/bin/python3 -c "..."` line."""
+    for line in (ROOT / "README.md").read_text().splitlines():
+        m = re.match(r'\s*PYTHONPATH=build/apps/h2rat_python /usr/bin/python3 -c "(.*)"\s*$', line)
+        if m:
+            return m.group(1)
+    raise AssertionError("no `PYTHONPATH=build/apps/h2rat_python /usr/bin/python3 -c` line in README.md")
+
+
+def test_readme_line_runs_and_equals_h2rat_infer_json():
+    """The README's line itself, run as written (from the source tree, the module ctest built on PYTHONPATH)."""
+    code = readme_python_line()
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=600,
+                         env=dict(os.environ))
+    assert out.returncode == 0, out.stderr
+    probabilities = ast.literal_eval(re.search(r"'probabilities': (\{[^}]*\})", out.stdout).group(1))
+    frame = re.search(r"cv2.imread\('([^']+)'\)", code).group(1)
+    reminder = re.search(r"\), '([^']+)'\)\)$", code).group(1)
+    cli = infer_json(ROOT / frame, reminder)
+    assert set(probabilities) == set(cli["probabilities"])
+    for name, p in cli["probabilities"].items():
+        assert probabilities[name] == pytest.approx(p, abs=TOLERANCE), name
 
 
 def test_every_committed_frame_equals_h2rat_infer(engine):

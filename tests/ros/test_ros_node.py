@@ -142,12 +142,14 @@ class Client:
         self.rospy, self.Image, self.String, self.graph = rospy, Image, String, graph
         self.answers = queue.Queue()
         self.sub = rospy.Subscriber("/h2rat/assessment", String, lambda m: self.answers.put(json.loads(m.data)))
+        self.overlays = queue.Queue()
+        self.overlay_sub = rospy.Subscriber("/h2rat/overlay", Image, self.overlays.put)
         self.image_pub = rospy.Publisher("/camera/image_raw", Image, queue_size=10)
         self.reminder_pub = rospy.Publisher("/h2rat/reminder", String, queue_size=10)
         self.count = 0  # frames made: each gets its own stamp, 1000 + count seconds
         deadline = time.monotonic() + TIMEOUT
         while not (self.image_pub.get_num_connections() and self.reminder_pub.get_num_connections() and
-                   self.sub.get_num_connections()):
+                   self.sub.get_num_connections() and self.overlay_sub.get_num_connections()):
             assert graph.node.poll() is None, "h2rat_ros exited:\n" + graph.log("h2rat_ros")
             assert time.monotonic() < deadline, "h2rat_ros did not connect:\n" + graph.log("h2rat_ros")
             time.sleep(0.2)
@@ -228,6 +230,13 @@ def test_node_answers_like_h2rat_infer_and_survives_malformed_images(graph):
     assert frame["sequence"] == 1 and frame["timestamp"] == pytest.approx(secs + 250e-9)
     keys = set(expected_colour) - {"line", "truncated"}
     assert set(answer) == keys | {"reminder", "frame"}
+    # The overlay of that answer: the frame (448 wide, a caption strip on top) with the heat map, bgr8.
+    while True:
+        overlay = client.overlays.get(timeout=60)
+        if overlay.header.stamp.secs == secs:
+            break
+    assert overlay.encoding == "bgr8" and overlay.width == bgr.shape[1] and overlay.height >= bgr.shape[0]
+    assert overlay.step == overlay.width * 3 and len(overlay.data) == overlay.step * overlay.height
 
     # Malformed images: each a ROS error naming the problem, none reaches the engine.
     rgb = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
