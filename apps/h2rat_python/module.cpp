@@ -13,6 +13,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <chrono>
 #include <climits>
 #include <memory>
@@ -20,6 +21,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -186,6 +188,33 @@ void check_border(int border) {
                       "border " + std::to_string(border) + " is outside [-1, 6] (-1 = the model's default)");
 }
 
+// Optional per-region entity labels (EncodedFrame::region_entity): None, or 196 ints, each -1 or an index into
+// the model's entities (Engine.entities); they let assess() name the attended thing and pick a correction.
+using EntityLabels = std::array<std::int16_t, h2rat::kNumRegions>;
+std::optional<EntityLabels> entity_labels(const py::handle& obj, const h2rat::Model& model) {
+  if (obj.is_none()) return std::nullopt;
+  const auto n = static_cast<long>(model.entities().size());
+  std::vector<long> values;
+  try {
+    values = obj.cast<std::vector<long>>();
+  } catch (const py::cast_error&) {
+    throw StatusError(h2rat::StatusCode::invalid_argument, "region_entity must be a sequence of 196 ints");
+  }
+  if (values.size() != static_cast<std::size_t>(h2rat::kNumRegions))
+    throw StatusError(h2rat::StatusCode::invalid_argument,
+                      "region_entity must have 196 entries (region row * 14 + col), not " +
+                          std::to_string(values.size()));
+  EntityLabels labels{};
+  for (int r = 0; r < h2rat::kNumRegions; ++r) {
+    if (values[r] < -1 || values[r] >= n)
+      throw StatusError(h2rat::StatusCode::invalid_argument,
+                        "region_entity[" + std::to_string(r) + "] = " + std::to_string(values[r]) +
+                            " is not -1 or an entity of the model (it has " + std::to_string(n) + ")");
+    labels[r] = static_cast<std::int16_t>(values[r]);
+  }
+  return labels;
+}
+
 // The trunk as h2rat_infer opens it (h2rat_cli::open_encoder: $H2RAT_TRUNK, then third_party_weights/), checked
 // against the model.
 std::unique_ptr<h2rat::FrameEncoder> open_trunk(const h2rat::Model& model, const std::string& trunk,
@@ -232,17 +261,20 @@ class Engine {
     encoder_ = open_trunk(*model_, given_trunk, backend, precision, threads, allow_trunk_mismatch);
   }
 
-  std::unique_ptr<Frame> encode(const py::handle& image) {
+  std::unique_ptr<Frame> encode(const py::handle& image, const py::handle& region_entity) {
     py::array keep;
     const cv::Mat mat = image_mat(image, keep);
+    const std::optional<EntityLabels> labels = entity_labels(region_entity, *model_);
     auto frame = std::make_unique<Frame>(model_);
     py::gil_scoped_release release;
     std::lock_guard<std::mutex> lock(mutex_);
     encode_locked(mat, *frame);
+    if (labels) frame->encoded.region_entity = *labels;  // after encode(), which clears them
     return frame;
   }
 
-  py::dict assess(const py::handle& what, const std::string& reminder, std::optional<int> border) {
+  py::dict assess(const py::handle& what, const std::string& reminder, std::optional<int> border,
+                  const py::handle& region_entity) {
     h2rat::AssessOptions options;
     options.border = border.value_or(border_);
     check_border(options.border);
@@ -250,6 +282,9 @@ class Engine {
     h2rat_infer::Timings t;
     if (py::isinstance<Frame>(what)) {
       const Frame& frame = what.cast<const Frame&>();
+      if (!region_entity.is_none())
+        throw StatusError(h2rat::StatusCode::invalid_argument,
+                          "region_entity goes with the image: give it to encode(image, region_entity)");
       if (frame.model != model_)
         throw StatusError(h2rat::StatusCode::invalid_argument,
                           "the frame was encoded by another Engine (another model); encode it with this one");
@@ -259,11 +294,13 @@ class Engine {
     } else {
       py::array keep;
       const cv::Mat mat = image_mat(what, keep);
+      const std::optional<EntityLabels> labels = entity_labels(region_entity, *model_);
       py::gil_scoped_release release;
       std::lock_guard<std::mutex> lock(mutex_);
       check(workspace_->assess(*blank_, reminder, a, options));  // a reminder with no words: before the trunk
       if (!scratch_) scratch_ = std::make_unique<Frame>(model_);
       encode_locked(mat, *scratch_);
+      if (labels) scratch_->encoded.region_entity = *labels;
       t.encode_ms = scratch_->encode_ms;
       assess_locked(scratch_->encoded, reminder, options, a, t);
     }
@@ -272,6 +309,7 @@ class Engine {
 
   py::dict info() const { return encoder_dict(encoder_->info(), model_path_); }
   const std::string& model_path() const { return model_path_; }
+  const h2rat::Model& model() const { return *model_; }
   int border() const { return border_; }
 
  private:
@@ -320,11 +358,12 @@ class Monitor {
                                options, monitor_));
   }
 
-  void push_frame(const py::handle& image, double t) {
+  void push_frame(const py::handle& image, double t, const py::handle& region_entity) {
     py::array keep;
     const cv::Mat mat = image_mat(image, keep);
+    const std::optional<EntityLabels> labels = entity_labels(region_entity, *model_);
     py::gil_scoped_release release;
-    monitor_->push_frame(mat, t);  // copies the pixels
+    monitor_->push_frame(mat, t, labels ? &*labels : nullptr);  // copies the pixels
   }
 
   py::dict assess(const std::string& reminder) {
@@ -366,6 +405,7 @@ class Monitor {
   }
 
   py::dict info() const { return encoder_dict(monitor_->encoder_info(), model_path_); }
+  const h2rat::Model& model() const { return *model_; }
 
  private:
   std::string model_path_;
@@ -389,10 +429,11 @@ allow_trunk_mismatch  run even with a trunk the model was not trained on (the an
 Raises h2rat.Error (with .code, e.g. "not_found", "bad_model_file", "bad_trunk") when the model or the trunk
 is missing or invalid. Thread-safe: callers are served one at a time; the GIL is released while the trunk runs.)doc";
 
-constexpr const char* kAssessDoc = R"doc(assess(image, reminder, border=None) -> dict
+constexpr const char* kAssessDoc = R"doc(assess(image, reminder, border=None, region_entity=None) -> dict
 
 image is a NumPy uint8 array (H x W x 3 BGR as cv2.imread gives it, H x W grey, H x W x 4 BGRA; any size) or
-an h2rat.EncodedFrame from encode(); reminder is what the person said (str or bytes).
+an h2rat.EncodedFrame from encode(); reminder is what the person said (str or bytes); region_entity as for
+encode() (with an image only: an EncodedFrame carries its own).
 Returns the fields of `h2rat_infer --json`: "type", "probabilities" (a dict over the four types),
 "attention" and "attention_layer1" (NumPy float32 arrays of 196 regions, index row * 14 + col),
 "focus" (top regions: row, col, weight, box in the 448x448 frame), "correction" (or None), "tokens",
@@ -460,11 +501,16 @@ camera frame encoded in a background thread. Errors raise h2rat.Error, whose .co
            py::arg("model") = py::none(), py::arg("trunk") = py::none(), py::arg("backend") = "auto",
            py::arg("precision") = "auto", py::arg("threads") = 0, py::arg("border") = -1,
            py::arg("allow_trunk_mismatch") = false)
-      .def("encode", &Engine::encode, py::arg("image"),
-           "encode(image) -> EncodedFrame: runs the trunk and the head's frame half once (the GIL is released); "
-           "image as for assess().")
+      .def("encode", &Engine::encode, py::arg("image"), py::arg("region_entity") = py::none(),
+           "encode(image, region_entity=None) -> EncodedFrame: runs the trunk and the head's frame half once (the "
+           "GIL is released); image as for assess(). region_entity: 196 ints (region row * 14 + col), each -1 or "
+           "an index into Engine.entities, naming what covers each region so assess() can pick a correction.")
       .def("assess", &Engine::assess, py::arg("image"), py::arg("reminder"), py::arg("border") = py::none(),
-           kAssessDoc)
+           py::arg("region_entity") = py::none(), kAssessDoc)
+      .def_property_readonly("entities", [](const Engine& e) { return e.model().entities(); },
+                             "The model's entity classes (the values of region_entity index this list)")
+      .def_property_readonly("corrections", [](const Engine& e) { return e.model().corrections(); },
+                             "The model's corrections (the names assess() may return as \"correction\")")
       .def_property_readonly("info", &Engine::info,
                              "{\"model\", \"backend\", \"precision\", \"isa\", \"trunk\", \"trunk_sha256\"}: what runs")
       .def_property_readonly("model_path", &Engine::model_path, "The model file loaded")
@@ -475,9 +521,13 @@ camera frame encoded in a background thread. Errors raise h2rat.Error, whose .co
            py::arg("model") = py::none(), py::arg("trunk") = py::none(), py::arg("backend") = "auto",
            py::arg("precision") = "auto", py::arg("threads") = 0, py::arg("border") = -1,
            py::arg("allow_trunk_mismatch") = false)
-      .def("push_frame", &Monitor::push_frame, py::arg("image"), py::arg("t"),
-           "push_frame(image, t): copies the frame into the pending slot (a frame still pending is dropped); t is "
-           "the caller's timestamp, reported back in assess()[\"frame\"][\"timestamp\"].")
+      .def("push_frame", &Monitor::push_frame, py::arg("image"), py::arg("t"), py::arg("region_entity") = py::none(),
+           "push_frame(image, t, region_entity=None): copies the frame into the pending slot (a frame still "
+           "pending is dropped); t is the caller's timestamp, reported back in assess()[\"frame\"][\"timestamp\"]; "
+           "region_entity as for Engine.encode.")
+      .def_property_readonly("entities", [](const Monitor& m) { return m.model().entities(); }, "As Engine.entities")
+      .def_property_readonly("corrections", [](const Monitor& m) { return m.model().corrections(); },
+                             "As Engine.corrections")
       .def("assess", &Monitor::assess, py::arg("reminder"),
            "assess(reminder) -> dict: Engine.assess's answer on the current frame, plus \"frame\": {\"sequence\", "
            "\"timestamp\", \"age_ms\"}. Raises h2rat.Error before any frame was encoded.")

@@ -146,3 +146,25 @@ def test_error_is_a_runtime_error_with_docstrings(h2rat):
     for thing in (h2rat, h2rat.Engine, h2rat.Engine.assess, h2rat.Engine.encode, h2rat.Monitor,
                   h2rat.Monitor.push_frame, h2rat.Monitor.assess, h2rat.EncodedFrame):
         assert thing.__doc__ and len(thing.__doc__) > 40, thing
+
+
+@pytest.mark.parametrize("labels, match", [
+    ([0] * 195, "region_entity must have 196 entries .* not 195"),
+    ([0] * 195 + [999], r"region_entity\[195\] = 999 is not -1 or an entity of the model"),
+    ([-2] + [0] * 195, r"region_entity\[0\] = -2"),
+    (["hand"] * 196, "region_entity must be a sequence of 196 ints"),
+    (7, "region_entity must be a sequence of 196 ints"),
+])
+def test_bad_region_entity(h2rat, engine, labels, match):
+    image = cv2.imread(str(FRAME))
+    for call in (lambda: engine.assess(image, REMINDER, region_entity=labels),
+                 lambda: engine.encode(image, region_entity=labels)):
+        with pytest.raises(h2rat.Error, match=match) as info:
+            call()
+        check_code(info, "invalid_argument")
+
+
+def test_region_entity_with_an_encoded_frame(h2rat, engine):
+    frame = engine.encode(cv2.imread(str(FRAME)))
+    with pytest.raises(h2rat.Error, match="give it to encode"):
+        engine.assess(frame, REMINDER, region_entity=[-1] * 196)

@@ -183,3 +183,26 @@ def test_concurrent_callers_get_the_right_answers(engine):
     assert not errors and len(results) == 3
     for r in results:
         assert r["probabilities"] == expected["probabilities"]
+
+
+def test_region_entity_labels_give_a_correction(engine, h2rat):
+    """Entity labels per region (what covers each region) let the engine name the attended thing and choose a
+    correction, through assess(image), encode(image) and the Monitor alike."""
+    image = cv2.imread(str(README_FRAME))
+    assert engine.assess(image, README_REMINDER)["correction"] is None  # no labels: no correction
+    assert "hand" in engine.entities and engine.corrections
+    hand = engine.entities.index("hand")
+    everywhere = [hand] * 196
+    answer = engine.assess(image, README_REMINDER, region_entity=everywhere)
+    assert answer["correction"] in engine.corrections
+    focus = answer["focus"][0]
+    only_focus = [-1] * 196
+    only_focus[focus["row"] * 14 + focus["col"]] = hand
+    assert engine.assess(image, README_REMINDER, region_entity=np.array(only_focus))["correction"] == answer["correction"]
+    frame = engine.encode(image, region_entity=everywhere)
+    assert engine.assess(frame, README_REMINDER)["correction"] == answer["correction"]
+    from conftest import THREADS
+    monitor = h2rat.Monitor(threads=THREADS)
+    monitor.push_frame(image, 0.0, region_entity=everywhere)
+    assert monitor.wait_for_encoded(1, timeout=300)
+    assert monitor.assess(README_REMINDER)["correction"] == answer["correction"]
