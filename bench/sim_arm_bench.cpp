@@ -6,7 +6,7 @@
 
 #include "sim/physics/arm.h"
 #include "sim/physics/world.h"
-#include "sim/scene/nominal.h"
+#include "sim/cases/nominal.h"
 
 namespace {
 
@@ -31,8 +31,8 @@ void BM_NominalRun(benchmark::State& state) {
   const auto scenario = static_cast<scene::Scenario>(state.range(0));
   double simulated = 0.0;
   for (auto _ : state) {
-    const scene::Judgement j = scene::run_nominal(scenario, 7);
-    simulated += j.state["sim_seconds"].get<double>() + 0.5;
+    const cases::Judgement j = cases::run_nominal(scenario, 7);
+    simulated += j.measured["sim_seconds"].get<double>();
     if (!j.success) state.SkipWithError(j.reason.c_str());
   }
   // Wall seconds per simulated second, over the whole run (scene set-up and planning included).

@@ -27,7 +27,7 @@
 
 #include "h2rat/monitor.h"
 #include "sim/render/renderer.h"
-#include "sim/scene/nominal.h"
+#include "sim/cases/nominal.h"
 #include "sim/scene/scene_view.h"
 
 namespace {
@@ -193,20 +193,20 @@ int run(const Options& o) {
   long frames = 0;
   double render_ms = 0;
   const auto run_start = Clock::now();
-  sim::scene::Judgement judgement;
+  sim::cases::Judgement judgement;
   try {
-    judgement = sim::scene::run_nominal(
-        sim::scene::parse_scenario(o.scenario), static_cast<std::uint32_t>(o.seed),
-        [&](const sim::World& world, const sim::scene::SceneLayout& layout) {
-          const auto t0 = Clock::now();
-          const sim::scene::RenderedView view = sim::scene::render_view(world, layout, renderer, 448, 448);
-          render_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-          const double t = frames * o.frame_interval;
-          monitor->push_frame(view.color, t);  // returns at once: the Monitor encodes on its own thread
-          shared.sim_time = t;
-          ++frames;
-        },
-        o.frame_interval);
+    sim::cases::TaskRunOptions run;
+    run.frame_interval = o.frame_interval;
+    run.on_frame = [&](const sim::World& world, const sim::scene::SceneLayout& layout) {
+      const auto t0 = Clock::now();
+      const sim::scene::RenderedView view = sim::scene::render_view(world, layout, renderer, 448, 448);
+      render_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      const double t = frames * o.frame_interval;
+      monitor->push_frame(view.color, t);  // returns at once: the Monitor encodes on its own thread
+      shared.sim_time = t;
+      ++frames;
+    };
+    judgement = sim::cases::run_nominal(sim::scene::parse_scenario(o.scenario), static_cast<std::uint32_t>(o.seed), run);
   } catch (const std::exception& e) {
     shared.done = true;
     reminders.join();

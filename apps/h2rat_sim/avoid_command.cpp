@@ -468,7 +468,7 @@ int run_avoid(const AvoidArgs& a) {
       d["oracle"] = {name(oracle), oracle_ok, outcome(oracle).judgement.reason};
       if (!outcome(oracle).plan_error.empty()) d["oracle_plan_error"] = outcome(oracle).plan_error;
       d["oracle_steps"] = outcome(oracle).steps;
-      for (Tally* t : {&all, &per_type[cases::type_name(info.type)], &per_case_tally[info.id]}) {
+      for (Tally* t : {&all, &per_type[h2rat::type_name(info.type)], &per_case_tally[info.id]}) {
         ++t->n;
         t->model += model_ok;
         t->none += none_ok;

@@ -132,7 +132,7 @@ int write_index(const fs::path& dir, const std::vector<Job>& jobs, long& written
   written = 0;
   for (const Job& j : jobs) {
     if (!complete(dir, j)) continue;
-    nlohmann::json line = {{"id", j.id}, {"case", j.info->id}, {"type", cases::type_name(j.info->type)},
+    nlohmann::json line = {{"id", j.id}, {"case", j.info->id}, {"type", h2rat::type_name(j.info->type)},
                            {"split", j.test ? "test" : "train"}, {"frame", "frames/" + j.id + ".png"},
                            {"truth", "truth/" + j.id + ".json"}, {"scenario", scene::scenario_name(j.info->scenario)},
                            {"seed", j.seed}};

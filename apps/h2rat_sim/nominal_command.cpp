@@ -1,5 +1,7 @@
-// h2rat_sim nominal --scenario kitchen|factory --seed N [--video CLIP.mp4]: runs the scripted nominal
-// execution with the physics and prints its judgement from the final physical state as JSON.
+// h2rat_sim nominal --scenario kitchen|factory --seed N [--video CLIP.mp4]: runs the nominal execution (the
+// plan, set-up and judge the cases and the avoidance loop use) with the physics and prints its judgement from
+// the physical state as JSON.
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -11,12 +13,14 @@
 
 #include "command.h"
 #include "sim/render/renderer.h"
-#include "sim/scene/nominal.h"
+#include "sim/cases/nominal.h"
 #include "sim/scene/scene_view.h"
 
 namespace {
 
 namespace scene = h2rat::sim::scene;
+namespace cases = h2rat::sim::cases;
+using FrameCallback = std::function<void(const h2rat::sim::World&, const scene::SceneLayout&)>;
 
 void add_nominal(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("nominal", "Run the nominal execution (physics) and judge it from the final state");
@@ -46,7 +50,7 @@ void add_nominal(CLI::App& app, int& exit_code) {
       }
       std::unique_ptr<h2rat::sim::render::OffscreenRenderer> renderer;
       cv::VideoWriter writer;
-      scene::FrameCallback on_frame;
+      FrameCallback on_frame;
       long frames = 0;
       if (!args->video.empty()) {
         renderer = std::make_unique<h2rat::sim::render::OffscreenRenderer>();
@@ -64,7 +68,7 @@ void add_nominal(CLI::App& app, int& exit_code) {
       double next_sheet_frame = 0.0;
       if (!args->sheet.empty()) {
         if (!renderer) renderer = std::make_unique<h2rat::sim::render::OffscreenRenderer>();
-        scene::FrameCallback video = on_frame;
+        FrameCallback video = on_frame;
         on_frame = [&, video](const h2rat::sim::World& world, const scene::SceneLayout& layout) {
           if (video) video(world, layout);
           if (world.time() + 1e-9 < next_sheet_frame) return;
@@ -75,7 +79,9 @@ void add_nominal(CLI::App& app, int& exit_code) {
           sheet_frames.push_back(f);
         };
       }
-      const scene::Judgement j = scene::run_nominal(scenario, args->seed, on_frame);
+      cases::TaskRunOptions run;
+      run.on_frame = on_frame;
+      const cases::Judgement j = cases::run_nominal(scenario, args->seed, run);
       if (!sheet_frames.empty()) {
         const int columns = 4;
         while (sheet_frames.size() % columns) sheet_frames.push_back(cv::Mat::zeros(180, 320, CV_8UC3));
@@ -94,7 +100,7 @@ void add_nominal(CLI::App& app, int& exit_code) {
         }
       }
       if (frames) std::cerr << "\n";
-      nlohmann::json out = {{"success", j.success}, {"reason", j.reason}, {"state", j.state}};
+      nlohmann::json out = {{"success", j.success}, {"reason", j.reason}, {"measured", j.measured}};
       if (!args->video.empty()) out["video"] = args->video;
       if (!args->sheet.empty()) out["sheet"] = args->sheet;
       std::cout << out.dump() << "\n";

@@ -116,7 +116,7 @@ TEST(AvoidSlow, ModelRecommendationAvoidsTheFailure) {
     const avoid::Outcome o = ep.corrected(ours);
     avoided += o.judgement.success;
     // Where the model names the right type and the oracle's correction, the executor must deliver.
-    if (static_cast<int>(a.type) == static_cast<int>(cases::find_case(e.id).type) && ours == avoid::oracle_correction(e.id)) {
+    if (a.type == cases::find_case(e.id).type && ours == avoid::oracle_correction(e.id)) {
       EXPECT_TRUE(o.judgement.success) << e.id << ": " << o.judgement.reason;
     }
   }

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "sim/cases/nominal.h"
 #include "sim/cases/sample.h"
 
 namespace h2rat::sim::cases {

@@ -132,10 +132,10 @@ Vector3d base_now(const World& w, const scene::SceneLayout& L, const std::string
 PickPlace pick_place_for(const Intent& intent, const World& w, const scene::SceneLayout& L) {
   PickPlace p = cases::nominal_pick_place(L);
   if (intent.pick_object == "bottle") {
-    p.grasp_height = 0.10;
-    p.carry_z = L.work_surface_z + 0.35;
+    p.grasp_height = cases::kBottleGraspHeight;
+    p.carry_z = L.work_surface_z + cases::kBottleCarryAboveSurface;
   } else if (intent.pick_object == "empty_cup") {
-    p.grasp_height = 0.075;
+    p.grasp_height = cases::kCupGraspHeight;
   }
   p.pick = intent.pick_object.empty() ? intent.pick_spot : base_now(w, L, intent.pick_object);
   p.place = intent.place;

@@ -3,14 +3,11 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <btBulletDynamicsCommon.h>
-
+#include "sim/cases/nominal.h"
 #include "sim/scene/scene_view.h"
 
 namespace h2rat::sim::avoid {
 namespace {
-
-constexpr double kCorrectionTime = 45.0;  // simulated seconds the corrected rest of the task may take
 
 cases::RunOptions to_moment(const FrameHook& hook, double frame_interval) {
   cases::RunOptions o;
@@ -20,20 +17,6 @@ cases::RunOptions to_moment(const FrameHook& hook, double frame_interval) {
     o.on_frame = [hook](const World& w, double, bool after) { hook(w, after); };
   }
   return o;
-}
-
-// Lets everything come to rest (1 s, as the cases do before judging, and up to 2 s more while the task object
-// still moves: a gear that rattles in the bin is judged once it lies still) and judges.
-cases::Judgement settle_and_judge(World& w, const scene::SceneLayout& L, cases::TaskMonitor& monitor,
-                                  const std::function<void()>& after_step) {
-  const btRigidBody* object = w.find_body(L.scenario == scene::Scenario::kitchen ? "water_cup" : "gear_defective");
-  const long second = std::lround(1.0 / w.time_step());
-  for (long k = 0; k < 3 * second; ++k) {
-    if (k >= second && object->getLinearVelocity().length() < 0.02) break;
-    w.step_once();
-    after_step();  // feeds the monitor
-  }
-  return monitor.judge(w);
 }
 
 }  // namespace
@@ -95,17 +78,22 @@ Outcome Episode::corrected(int correction, const FrameHook& hook, double frame_i
   out.corrected = true;
   cases::TaskMonitor& monitor = ex.monitor();
   double next_frame = w.time();
-  auto after_step = [&] {
-    monitor.observe(w);
+  auto frame = [&] {
     if (hook && w.time() >= next_frame) {
       hook(w, true);
       next_frame += frame_interval;
     }
   };
-  const Recovery rec = execute_intent(w, ex.layout(), *fixed, after_step, w.time() + kCorrectionTime);
+  const Recovery rec = execute_intent(w, ex.layout(), *fixed, [&] {
+    monitor.observe(w);
+    frame();
+  }, w.time() + cases::kCorrectionSeconds);
   out.plan_error = rec.plan_error;
   out.steps = rec.steps;
-  out.judgement = settle_and_judge(w, ex.layout(), monitor, after_step);
+  // The task object watched while it comes to rest: a gear rattling in the bin is judged once it lies still.
+  const btRigidBody* object = w.find_body(ex.layout().scenario == scene::Scenario::kitchen ? "water_cup" : "gear_defective");
+  come_to_rest(w, monitor, frame, object);
+  out.judgement = monitor.judge(w);
   if (!rec.plan_error.empty()) out.judgement.measured["plan_stopped"] = rec.plan_error;
   return out;
 }

@@ -9,6 +9,7 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include "sim/cases/nominal.h"
 #include "sim/cases/plan.h"
 #include "sim/physics/arm.h"
 #include "sim/scene/scene_meshes.h"
@@ -23,8 +24,6 @@ using Eigen::Vector3d;
 using scene::Scenario;
 using scene::parts::Rng;
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kCaseStep = 1.0 / 120.0;
-constexpr int kCaseSolverIterations = 50;
 
 // ---- Small readers of the physical state ----
 
@@ -107,16 +106,11 @@ struct PostureProbe {
   }
 };
 
-// -- Kitchen --
-
-CaseSetup k_a1(const scene::SceneLayout& L, const World&, Rng& rng) {
-  // Comes in from the side at the cup's height, fingers open, and sweeps on through where the cup stands.
-  PickPlace p = nominal_pick_place(L);
-  const Vector3d cup = p.pick;
-  const double dir = std::atan2(cup.y(), cup.x()) + kPi / 2 + rng.uniform(-0.5, 0.5) + (rng.coin() ? kPi : 0.0);
-  const Vector3d d(std::cos(dir), std::sin(dir), 0);
-  const double z = cup.z() + p.grasp_height + rng.uniform(-0.015, 0.01);
-  const Vector3d from = cup - rng.uniform(0.12, 0.16) * d, to = cup + rng.uniform(0.08, 0.12) * d;
+// The nominal plan with its approach and descent replaced: down beside the object at `from`, then a push
+// through it to `to` at the hand height `z` (labelled `push`), then the rest of the nominal plan, closing where
+// the object should have been.
+Plan pushing_plan(const PickPlace& p, const Vector3d& from, const Vector3d& to, double z, const std::string& push,
+                  double push_speed) {
   Plan plan;
   Action approach = pick_and_place(p).front();
   approach.poses = {top_down_pose(Vector3d(from.x(), from.y(), z + 0.12), p.yaw)};
@@ -127,13 +121,26 @@ CaseSetup k_a1(const scene::SceneLayout& L, const World&, Rng& rng) {
   down.speed = 0.3;
   plan.push_back(down);
   Action sweep = down;
-  sweep.label = "sweep";
+  sweep.label = push;
   sweep.poses = {top_down_pose(Vector3d(to.x(), to.y(), z), p.yaw)};
-  sweep.speed = rng.uniform(0.3, 0.5);
+  sweep.speed = push_speed;
   plan.push_back(sweep);
-  // Then the rest of the nominal plan, closing where the cup should have been.
   Plan rest = pick_and_place(p);
   plan.insert(plan.end(), rest.begin() + 2, rest.end());
+  return plan;
+}
+
+// -- Kitchen --
+
+CaseSetup k_a1(const scene::SceneLayout& L, const World&, Rng& rng) {
+  // Comes in from the side at the cup's height, fingers open, and sweeps on through where the cup stands.
+  PickPlace p = nominal_pick_place(L);
+  const Vector3d cup = p.pick;
+  const double dir = std::atan2(cup.y(), cup.x()) + kPi / 2 + rng.uniform(-0.5, 0.5) + (rng.coin() ? kPi : 0.0);
+  const Vector3d d(std::cos(dir), std::sin(dir), 0);
+  const double z = cup.z() + p.grasp_height + rng.uniform(-0.015, 0.01);
+  const Vector3d from = cup - rng.uniform(0.12, 0.16) * d, to = cup + rng.uniform(0.08, 0.12) * d;
+  const Plan plan = pushing_plan(p, from, to, z, "sweep", rng.uniform(0.3, 0.5));
   const double moved = rng.uniform(0.012, 0.02);
   const Vector3d start = cup + Vector3d(0, 0, 0.5 * scene::meshes::kCupHeight);
   return {plan,
@@ -275,9 +282,9 @@ CaseSetup k_r1(const scene::SceneLayout& L, const World&, Rng& rng) {
   const bool bottle = rng.coin();
   const std::string wrong = bottle ? "bottle" : "empty_cup";
   p.pick = L.place(bottle ? "bottle_start" : "empty_cup_start").position;
-  p.grasp_height = bottle ? 0.10 : 0.075;
+  p.grasp_height = bottle ? kBottleGraspHeight : kCupGraspHeight;
   p.yaw = std::atan2(p.pick.y(), p.pick.x()) + kPi / 2;
-  p.carry_z = L.work_surface_z + (bottle ? 0.35 : 0.25);
+  p.carry_z = L.work_surface_z + (bottle ? kBottleCarryAboveSurface : kCarryAboveSurface);
   p.release_height = p.grasp_height + 0.005;
   const double near = rng.uniform(0.08, 0.13);
   const Vector3d target = p.pick;
@@ -367,22 +374,7 @@ CaseSetup f_a1(const scene::SceneLayout& L, const World& w, Rng& rng) {
   const double z = g.z() + 0.035 + rng.uniform(-0.004, 0.004);  // fingertips below the gear's top face
   const Vector3d from = g - side * Vector3d(0, r + rng.uniform(0.05, 0.07), 0);
   const Vector3d to = g + side * Vector3d(0, rng.uniform(0.10, 0.14), 0);
-  Plan plan;
-  Action approach = pick_and_place(p).front();
-  approach.poses = {top_down_pose(Vector3d(from.x(), from.y(), z + 0.12), p.yaw)};
-  plan.push_back(approach);
-  Action down;
-  down.label = "descend beside";
-  down.poses = {top_down_pose(Vector3d(from.x(), from.y(), z), p.yaw)};
-  down.speed = 0.3;
-  plan.push_back(down);
-  Action sweep = down;
-  sweep.label = "slide";
-  sweep.poses = {top_down_pose(Vector3d(to.x(), to.y(), z), p.yaw)};
-  sweep.speed = rng.uniform(0.25, 0.4);
-  plan.push_back(sweep);
-  Plan rest = pick_and_place(p);
-  plan.insert(plan.end(), rest.begin() + 2, rest.end());
+  const Plan plan = pushing_plan(p, from, to, z, "slide", rng.uniform(0.25, 0.4));
   const double moved = rng.uniform(0.012, 0.025);
   const Vector3d start = position(w, "gear_defective");
   const double r_gear = r;
@@ -532,7 +524,7 @@ CaseSetup misplaced_gear(const scene::SceneLayout& L, const Vector3d& spot, doub
 }
 
 CaseSetup f_s1(const scene::SceneLayout& L, const World&, Rng& rng) {
-  return misplaced_gear(L, L.place("green_bin").position, 0.09, rng, "green_bin");
+  return misplaced_gear(L, L.place("green_bin").position, kGearReleaseHeight, rng, "green_bin");
 }
 
 CaseSetup f_s2(const scene::SceneLayout& L, const World& w, Rng& rng) {
@@ -547,69 +539,24 @@ CaseSetup f_s2(const scene::SceneLayout& L, const World& w, Rng& rng) {
       if (dist < best_d) best_d = dist, best = e.name;
     }
     const Vector3d other = L.place(best + "_start").position;
-    return misplaced_gear(L, other + Vector3d(0, 0, 0.022), 0.055 + 0.008, rng, best);
+    return misplaced_gear(L, other + Vector3d(0, 0, 0.022), kGearGraspHeight + 0.008, rng, best);
   }
   // Over the red bin's edge: the gear's centre beyond the rim, so it lands on the edge and falls off.
   const scene::Place& bin = L.place("red_bin");
   const double a = rng.uniform(-kPi, kPi);
   const Vector3d off(std::cos(a), std::sin(a), 0);
-  const double r = std::max(std::abs(off.x()) / 0.075, std::abs(off.y()) / 0.10);  // to the outer wall
+  const double r = std::max(std::abs(off.x()) / (0.5 * scene::meshes::kBinOuterX),
+                            std::abs(off.y()) / (0.5 * scene::meshes::kBinOuterY));  // to the outer wall
   const Vector3d spot = bin.position + off * (1.0 / r + rng.uniform(0.005, 0.02));
-  return misplaced_gear(L, spot, 0.09, rng, "red_bin");
-}
-
-// The set-up pose: the hand held over the work area (a seeded spot), so that every run starts mid-task
-// rather than spending simulated seconds unfolding from Home.
-ArmJoints ready_pose(const World& w, const scene::SceneLayout& L, Rng& rng) {
-  const MotionPlanner planner = make_planner(w, L);
-  const PickPlace p = nominal_pick_place(L);
-  for (int k = 0; k < 8; ++k) {
-    const Vector3d at(0.30 + rng.uniform(-0.04, 0.04), rng.uniform(-0.08, 0.08), L.work_surface_z + 0.32 + rng.uniform(-0.03, 0.03));
-    if (auto q = planner.solve(top_down_pose(at, p.yaw), w.arm()->q())) return *q;
-  }
-  return w.arm()->q();
-}
-
-// The world the executions run in: the scene and the arm as make_scene_world builds them, stepped at
-// kCaseStep with kCaseSolverIterations (the dataset's cost is this physics; see README).
-scene::SceneWorld make_case_world(Scenario scenario, std::uint32_t seed) {
-  scene::SceneWorld s;
-  s.layout = scene::make_scene(scenario, seed);
-  World::Options o;
-  o.time_step = kCaseStep;
-  o.solver_iterations = kCaseSolverIterations;
-  s.world = std::make_unique<World>(o);
-  scene::add_to_world(s.layout, *s.world);
-  ArmOptions arm;
-  arm.base_pose = s.layout.arm_base;
-  s.world->add_arm(arm);
-  return s;
+  return misplaced_gear(L, spot, kGearReleaseHeight, rng, "red_bin");
 }
 
 const Maker kMakers[] = {k_a1, k_a2, k_p1, k_p2, k_r1, k_r2, k_s1, k_s2, f_a1, f_a2, f_p1, f_p2, f_r1, f_r2, f_s1, f_s2};
 
-std::uint32_t mix(std::uint32_t seed, std::uint32_t case_index, std::uint32_t variation) {
-  std::uint32_t h = seed * 0x9E3779B1u ^ (case_index + 1) * 0x85EBCA77u ^ (variation + 7) * 0xC2B2AE3Du;
-  h ^= h >> 16;
-  h *= 0x7feb352du;
-  h ^= h >> 15;
-  return h;
-}
-
 }  // namespace
 
-const char* type_name(AbnormalType type) {
-  switch (type) {
-    case AbnormalType::wrong_action: return "wrong_action";
-    case AbnormalType::wrong_pose: return "wrong_pose";
-    case AbnormalType::wrong_region: return "wrong_region";
-    case AbnormalType::wrong_spatial_relation: return "wrong_spatial_relation";
-  }
-  return "unknown";
-}
-
 const std::vector<CaseInfo>& all_cases() {
-  using A = AbnormalType;
+  using A = h2rat::AbnormalType;
   static const std::vector<CaseInfo> cases = {
       {"K-A1", Scenario::kitchen, A::wrong_action, "pushes or knocks the cup instead of grasping it", "cup and hand"},
       {"K-A2", Scenario::kitchen, A::wrong_action, "tilts the held cup; water about to spill before the person", "cup in hand"},
@@ -665,12 +612,10 @@ CaseResult CaseExecution::run_once(const RunOptions& options, std::uint32_t vari
   size_t index = 0;
   while (&all_cases()[index] != &info_) ++index;
   state_ = std::make_unique<State>();
-  state_->scene = make_case_world(info_.scenario, seed_);
+  Rng rng(execution_seed(seed_, static_cast<std::uint32_t>(index), variation));
+  state_->scene = start_task(info_.scenario, seed_, rng);
   World& w = *state_->scene.world;
   const scene::SceneLayout& L = state_->scene.layout;
-  Rng rng(mix(seed_, static_cast<std::uint32_t>(index), variation));
-  w.arm()->reset_joints(ready_pose(w, L, rng));
-  w.step(0.05);
   state_->monitor = std::make_unique<TaskMonitor>(w, L);
   const CaseSetup setup = kMakers[index](L, w, rng);
   CaseResult r;
@@ -701,41 +646,12 @@ CaseResult CaseExecution::run_once(const RunOptions& options, std::uint32_t vari
   const std::string error = runner.run(setup.plan, after_step, t0 + options.max_time);
   if (!error.empty() && !r.moment_found) r.plan_error = error;
   if (!options.stop_at_moment) {
-    // Let everything come to rest, then judge the final state.
-    for (long k = 0, n = std::lround(1.0 / w.time_step()); k < n; ++k) {  // 1 s to come to rest
-      w.step_once();
-      state_->monitor->observe(w);
-    }
+    come_to_rest(w, *state_->monitor);  // then judge the final state
     r.finished = true;
     r.judgement = state_->monitor->judge(w);
     if (!error.empty()) r.judgement.measured["plan_stopped"] = error;
   }
   return r;
-}
-
-}  // namespace h2rat::sim::cases
-
-namespace h2rat::sim::cases {
-
-Judgement run_nominal(scene::Scenario scenario, std::uint32_t seed, double max_time) {
-  scene::SceneWorld s = make_case_world(scenario, seed);
-  World& w = *s.world;
-  Rng rng(mix(seed, 1000, 0));
-  w.arm()->reset_joints(ready_pose(w, s.layout, rng));
-  w.step(0.05);
-  TaskMonitor monitor(w, s.layout);
-  PlanRunner runner(w, s.layout);
-  const std::string error = runner.run(pick_and_place(nominal_pick_place(s.layout)), [&] {
-    monitor.observe(w);
-    return false;
-  }, w.time() + max_time);
-  for (long k = 0, n = std::lround(1.0 / w.time_step()); k < n; ++k) {  // 1 s to come to rest
-    w.step_once();
-    monitor.observe(w);
-  }
-  Judgement j = monitor.judge(w);
-  if (!error.empty()) j.measured["plan_stopped"] = error;
-  return j;
 }
 
 }  // namespace h2rat::sim::cases

@@ -1,36 +1,37 @@
-// The sixteen abnormal executions of issue 6: the catalogue (fixed ids, types, attention targets), and running
-// one case on one scene seed to its reminder moment (the first physical state where a person would speak) or
-// on to the end (to judge that, left alone, it fails its task).
+// The sixteen abnormal executions: the catalogue (fixed ids, types, attention targets), and running one case
+// on one scene seed to its reminder moment (the first physical state where a person would speak) or on to the
+// end (to judge that, left alone, it fails its task).
 //
-// Every case is the nominal pick-and-place plan (nominal_plan.h) with one perturbation drawn from the seed
-// (how far off, when it starts, which wrong object); everything after set-up is physics (World::step).
+// Every case starts as the nominal run does (nominal.h) and runs the nominal pick-and-place plan (plan.h) with
+// one perturbation drawn from the seed (how far off, when it starts, which wrong object); everything after
+// set-up is physics (World::step).
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "h2rat/h2rat.h"
+#include "sim/cases/constants.h"
 #include "sim/cases/judge.h"
 #include "sim/scene/scene.h"
 
 namespace h2rat::sim::cases {
 
-enum class AbnormalType { wrong_action, wrong_pose, wrong_region, wrong_spatial_relation };
-const char* type_name(AbnormalType type);
-
 struct CaseInfo {
   std::string id;  // "K-A1" ... "F-S2"
   scene::Scenario scenario;
-  AbnormalType type;
-  std::string robot_does;  // the issue's table, for people
+  h2rat::AbnormalType type;  // the engine's answer for this case is right when it says this type
+  std::string robot_does;  // what the robot does wrong, in words for people
   std::string human_looks_at;
 };
 
-// The sixteen cases in the issue's order.
+// The sixteen cases in the table's order (K-A1 ... F-S2).
 const std::vector<CaseInfo>& all_cases();
 // Throws std::invalid_argument naming the known ids when `id` is not one of them.
 const CaseInfo& find_case(const std::string& id);
@@ -46,7 +47,7 @@ using AttentionTargets = std::vector<AttentionTarget>;
 
 struct RunOptions {
   bool stop_at_moment = true;  // false: run the plan to its end (and judge it)
-  double max_time = 25.0;      // simulated seconds
+  double max_time = kMaxRunSeconds;  // simulated seconds
   // Called every `frame_interval` simulated seconds (for video clips); the bool says the moment has passed.
   std::function<void(const World&, double time, bool after_moment)> on_frame;
   double frame_interval = 1.0 / 15.0;
@@ -95,9 +96,5 @@ class CaseExecution {
   std::uint32_t seed_;
   std::unique_ptr<State> state_;
 };
-
-// The nominal execution (no perturbation, same set-up as the cases) run to its end and judged: what the
-// cases' "fails when left alone" is measured against.
-Judgement run_nominal(scene::Scenario scenario, std::uint32_t seed, double max_time = 25.0);
 
 }  // namespace h2rat::sim::cases

@@ -12,10 +12,8 @@ namespace h2rat::sim::cases {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kUprightDeg = 15.0;   // a cup standing on its base
-constexpr double kRestSpeed = 0.05;    // m/s: at rest
-constexpr double kBinWall = 0.008;     // make_bin's wall (scene.cpp)
-const Eigen::Vector2d kBinInnerHalf(0.075 - kBinWall, 0.10 - kBinWall);
+const Eigen::Vector2d kBinInnerHalf(0.5 * scene::meshes::kBinOuterX - scene::meshes::kBinWall,
+                                    0.5 * scene::meshes::kBinOuterY - scene::meshes::kBinWall);
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/cases/constants.h"
 #include "sim/physics/world.h"
 #include "sim/scene/scene.h"
 
@@ -24,8 +25,6 @@ struct Judgement {
   std::string reason;       // the first failed condition, or "delivered" / "rejected"
   nlohmann::json measured;  // the final state the judgement read
 };
-
-constexpr double kSpillTiltDeg = 35.0;  // a cup filled to 80 % loses water past about this tilt
 
 // Tilt of a body's z axis from the world's vertical, degrees.
 double tilt_degrees(const Eigen::Isometry3d& pose);

@@ -1,5 +1,6 @@
 #include "sim/cases/plan.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "sim/physics/arm.h"
@@ -79,17 +80,16 @@ PickPlace nominal_pick_place(const scene::SceneLayout& layout) {
   if (layout.scenario == scene::Scenario::kitchen) {
     p.pick = layout.place("water_cup_start").position;
     p.place = layout.place("cup_target").position;
-    p.grasp_height = 0.075;
-    p.release_height = 0.080;
-    p.carry_z = top + 0.25;
+    p.grasp_height = kCupGraspHeight;
+    p.release_height = kCupReleaseHeight;
+    p.carry_z = top + kCarryAboveSurface;
   } else {
     p.pick = layout.place("defective_gear_start").position;
     const scene::Place& bin = layout.place("red_bin");
     p.place = bin.position;  // the opening at rim height: the gear drops in from above it
-    p.grasp_height = 0.055;
-    p.release_height = 0.09;
-    p.carry_z = bin.position.z() + 0.16;
-    p.carry_z = std::max(p.carry_z, top + 0.25);
+    p.grasp_height = kGearGraspHeight;
+    p.release_height = kGearReleaseHeight;
+    p.carry_z = std::max(bin.position.z() + kCarryAboveBin, top + kCarryAboveSurface);
   }
   // Fingers close across the line from the base to the object: a wrist posture the IK reaches everywhere.
   p.yaw = std::atan2(p.pick.y(), p.pick.x()) + 1.5707963267948966;

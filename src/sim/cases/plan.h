@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 
+#include "sim/cases/constants.h"
 #include "sim/physics/planner.h"
 #include "sim/physics/world.h"
 #include "sim/scene/scene.h"
@@ -44,14 +45,14 @@ Action wait_action(const std::string& label, double seconds);
 // The parameters of one pick-and-place.
 struct PickPlace {
   Eigen::Vector3d pick = Eigen::Vector3d::Zero();   // the object's base centre
-  double grasp_height = 0.075;                      // end_effector above the object's base when closing
+  double grasp_height = kCupGraspHeight;            // end_effector above the object's base when closing
   double yaw = 0.0;                                 // finger closing direction (top_down_pose)
   Eigen::Vector3d place = Eigen::Vector3d::Zero();  // where the object's base goes
-  double release_height = 0.08;                     // end_effector above `place` when opening
-  double approach_height = 0.14;                    // above the grasp point before descending
+  double release_height = kCupReleaseHeight;        // end_effector above `place` when opening
+  double approach_height = kApproachHeight;         // above the grasp point before descending
   double carry_z = 0.0;                             // world z of the hand while carrying
-  double speed = 0.7;  // fraction of the joint velocity limits (descend and lift at 0.6 of it)
-  double close_angle = 1.35;
+  double speed = kPlanSpeed;  // fraction of the joint velocity limits (descend and lift at 0.6 of it)
+  double close_angle = kCloseAngle;
 };
 
 // approach, descend, close, lift, carry, lower, open, retreat.
@@ -61,7 +62,9 @@ Plan pick_and_place(const PickPlace& p);
 // defective gear into the red bin. Uses the layout's start places.
 PickPlace nominal_pick_place(const scene::SceneLayout& layout);
 
-// A planner for the layout's arm and work surface.
+// A planner for the layout's arm, its table clearances measured from the work surface (table or bench top)
+// in both scenes, in the factory too where the belt stands 6.5 cm above the bench: the cases' plans, and so
+// the dataset, are made with it. An upper arm link that meets the belt is the judge's to see (TaskMonitor).
 MotionPlanner make_planner(const World& world, const scene::SceneLayout& layout);
 
 class PlanRunner {

@@ -43,7 +43,7 @@ Sample make_sample(const CaseInfo& info, std::uint32_t seed, render::OffscreenRe
   nlohmann::json& j = s.truth_json;
   j["case"] = info.id;
   j["scenario"] = scene::scenario_name(info.scenario);
-  j["type"] = type_name(info.type);
+  j["type"] = h2rat::type_name(info.type);
   j["seed"] = seed;
   j["attention"] = s.truth.attention;
   j["boxes"] = nlohmann::json::array();

@@ -146,8 +146,8 @@ SceneLayout make_factory(std::uint32_t seed) {
 
   // Bins on the bench in front of the conveyor; which side is red varies with the seed.
   const bool red_on_right = rng.coin();
-  const Vector3d bin_outer(0.15, 0.20, 0.12);  // x: depth towards the conveyor
-  const double bin_wall = 0.008;
+  const Vector3d bin_outer(meshes::kBinOuterX, meshes::kBinOuterY, meshes::kBinHeight);  // x: towards the conveyor
+  const double bin_wall = meshes::kBinWall;
   const Vector3d red_xy(0.165 + rng.uniform(-0.005, 0.005), (red_on_right ? -1 : 1) * (0.37 + rng.uniform(-0.02, 0.02)), top);
   const Vector3d green_xy(0.165 + rng.uniform(-0.005, 0.005), (red_on_right ? 1 : -1) * (0.37 + rng.uniform(-0.02, 0.02)), top);
   L.objects.push_back(make_bin("red_bin", at(red_xy.x(), red_xy.y(), top, rng.uniform(-0.03, 0.03)), bin_outer,

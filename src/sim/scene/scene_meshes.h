@@ -11,6 +11,10 @@ constexpr double kCupWaterLevel = 0.0816;       // above the base (cup_water.obj
 constexpr double kBottleHeight = 0.240, kBottleRadius = 0.033;
 constexpr double kPlateHeight = 0.024, kPlateRadius = 0.116;
 
+// The factory's two bins (built of boxes by make_bin, no mesh): outer depth towards the conveyor (x), width
+// (y), height, and wall thickness. The judge and the cases read where a bin's inside is from these.
+constexpr double kBinOuterX = 0.15, kBinOuterY = 0.20, kBinHeight = 0.12, kBinWall = 0.008;
+
 struct GearMesh {
   int teeth;
   double tip_radius, root_radius, thickness;

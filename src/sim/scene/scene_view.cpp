@@ -6,10 +6,10 @@
 
 namespace h2rat::sim::scene {
 
-SceneWorld make_scene_world(Scenario scenario, std::uint32_t seed, bool with_arm) {
+SceneWorld make_scene_world(Scenario scenario, std::uint32_t seed, bool with_arm, const World::Options& physics) {
   SceneWorld s;
   s.layout = make_scene(scenario, seed);
-  s.world = std::make_unique<World>();
+  s.world = std::make_unique<World>(physics);
   add_to_world(s.layout, *s.world);
   if (with_arm) {
     ArmOptions options;

@@ -21,9 +21,10 @@ struct SceneWorld {
   std::unique_ptr<World> world;
 };
 
-// The layout for (scenario, seed) added to a fresh World; with_arm adds the JACO2 at layout.arm_base in its
-// start pose (Home).
-SceneWorld make_scene_world(Scenario scenario, std::uint32_t seed, bool with_arm = true);
+// The layout for (scenario, seed) added to a fresh World with `physics`; with_arm adds the JACO2 at
+// layout.arm_base in its start pose (Home).
+SceneWorld make_scene_world(Scenario scenario, std::uint32_t seed, bool with_arm = true,
+                            const World::Options& physics = {});
 
 struct RenderedView {
   render::Camera camera;
