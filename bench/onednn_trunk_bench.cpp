@@ -1,8 +1,10 @@
-// Frame-encoding time of the VGG16 trunk on the oneDNN backend in each precision, beside OpenCV dnn fp32 (the
-// reference), on the same frames in the same run; with each engine's error against OpenCV dnn (relative L2
-// of pool5). bench/trunk_peers.sh runs it together with PyTorch and ONNX Runtime on the same inputs.
+// Frame-encoding time of the VGG16 trunk on the oneDNN backend in each precision and convolution algorithm
+// (direct; our Winograd F(4x4,3x3); oneDNN's own Winograd where the CPU has it; and what auto picks), beside
+// OpenCV dnn fp32 (the reference), on the same frames in the same run; with each engine's error against OpenCV
+// dnn (relative L2 of pool5). bench/trunk_peers.sh runs it together with PyTorch and ONNX Runtime on the same
+// inputs.
 //
-//   build-dir/bench/onednn_trunk_bench [--rounds 3] [--threads 2] [--images tests/vision/images] [--trunk T]
+//   build-dir/bench/onednn_trunk_bench [--rounds 3] [--threads 2] [--images tests/vision/images] [--trunk T] [--only ROWS]
 //                                      [--json] [--dump-dir DIR]
 //
 // --dump-dir writes the preprocessed frames (inputs.f32: N x 3 x 448 x 448) and OpenCV dnn's features
@@ -37,6 +39,7 @@ int main() {
 #include "h2rat/vision.h"
 #include "trunk_bench_support.h"
 #include "vision/onednn/int8_calibration.h"
+#include "vision/onednn/onednn_trunk.h"
 #include "vision/onednn/vgg16_graph.h"
 #include "vision/preprocess.h"
 #include "vision/trunk_manifest.h"
@@ -47,7 +50,7 @@ namespace fs = std::filesystem;
 using h2rat::bench::Timing;
 
 struct Row {
-  std::string engine, precision, note;
+  std::string engine, precision, algorithm = "direct", note;
   Timing per_frame;
   Timing cpu_per_frame;   // process CPU time (all threads): fairer than wall time on a loaded machine
   double max_error = -1;  // relative L2 vs OpenCV dnn fp32, worst frame
@@ -92,6 +95,7 @@ Row time_encoder(h2rat::FrameEncoder& encoder, const std::string& label, const s
   Row row;
   row.engine = label;
   row.precision = h2rat::precision_name(encoder.info().precision);
+  row.algorithm = h2rat::algorithm_name(encoder.info().algorithm);
   std::vector<float> f(h2rat::kFeatureCount);
   std::fprintf(stderr, "%s %s: warm-up...", label.c_str(), row.precision.c_str());
   for (size_t i = 0; i < frames.size(); ++i) {
@@ -171,7 +175,7 @@ bool write_floats(const fs::path& path, const std::vector<std::vector<float>>& r
 }
 
 int run(int rounds, int threads, const std::string& images_where, const std::string& trunk_request, bool json_output,
-        const std::string& dump_dir) {
+        const std::string& dump_dir, const std::vector<std::string>& only) {
   std::string trunk;
   if (h2rat::Status s = h2rat::find_trunk(trunk_request, trunk); !s) {
     std::fprintf(stderr, "onednn_trunk_bench: %s\n", s.message());
@@ -221,23 +225,61 @@ int run(int rounds, int threads, const std::string& images_where, const std::str
     rows.back().max_error = 0;
   }
   ScratchDir scratch;
-  for (h2rat::Precision p : {h2rat::Precision::fp32, h2rat::Precision::bf16, h2rat::Precision::int8}) {
+  // Each configuration: engine label, precision, algorithm (ours or oneDNN's own Winograd; "auto" = the
+  // default options, as h2rat_infer runs with no flags).
+  struct Config {
+    std::string label;
+    h2rat::Precision precision;
+    std::string algorithm;  // "direct", "winograd", "onednn-winograd", "auto"
+  };
+  const std::string onednn_label = "oneDNN " + cpu.isa;
+  const Config configs[] = {
+      {onednn_label, h2rat::Precision::fp32, "direct"},
+      {onednn_label, h2rat::Precision::bf16, "direct"},
+      {onednn_label, h2rat::Precision::int8, "direct"},
+      {"h2rat Winograd F(4x4,3x3) + oneDNN matmul", h2rat::Precision::fp32, "winograd"},
+      {onednn_label + " convolution_winograd", h2rat::Precision::fp32, "onednn-winograd"},
+      {"h2rat default (auto)", h2rat::Precision::auto_select, "auto"},
+  };
+  for (const Config& config : configs) {
+    const h2rat::Precision p = config.precision;
+    const std::string key = std::string(h2rat::precision_name(p)) + "-" + config.algorithm;
+    if (!only.empty() && std::find(only.begin(), only.end(), key) == only.end()) continue;
     std::string path = trunk, note;
-    if (p == h2rat::Precision::int8) path = int8_trunk(trunk, manifest.sha256, image_paths, threads, scratch, note);
+    // int8, and auto where it would pick int8, use the calibration beside the trunk (or make one).
+    if (p == h2rat::Precision::int8 || (p == h2rat::Precision::auto_select && cpu.int8_vnni))
+      path = int8_trunk(trunk, manifest.sha256, image_paths, threads, scratch, note);
     std::unique_ptr<h2rat::FrameEncoder> encoder;
-    const h2rat::Status s = path.empty() ? h2rat::Status::Error(h2rat::StatusCode::unsupported, "%s", note.c_str())
-                                         : open(h2rat::Backend::onednn, p, path, encoder);
+    h2rat::Status s = h2rat::Status::Error(h2rat::StatusCode::unsupported, "%s", note.c_str());
+    if (!path.empty()) {
+      h2rat::EncoderOptions o;
+      o.trunk_path = path;
+      o.backend = config.algorithm == "auto" ? h2rat::Backend::auto_select : h2rat::Backend::onednn;
+      o.precision = p;
+      o.threads = threads;
+      if (config.algorithm == "onednn-winograd") {
+        h2rat::TrunkManifest m = manifest;
+        m.trunk_path = path;
+        s = h2rat::open_onednn_trunk(o, m, h2rat::onednn::ConvAlgorithm::onednn_winograd, encoder);
+      } else {
+        h2rat::parse_algorithm(config.algorithm, o.algorithm);
+        s = h2rat::FrameEncoder::open(o, encoder);
+      }
+    }
     if (!s) {
       Row skipped;
-      skipped.engine = "oneDNN " + cpu.isa;
+      skipped.engine = config.label;
       skipped.precision = h2rat::precision_name(p);
+      skipped.algorithm = config.algorithm;
       skipped.note = s.message();
-      std::fprintf(stderr, "oneDNN %s: not run: %s\n", skipped.precision.c_str(), s.message());
+      std::fprintf(stderr, "%s %s: not run: %s\n", config.label.c_str(), skipped.precision.c_str(), s.message());
       rows.push_back(skipped);
       continue;
     }
-    rows.push_back(time_encoder(*encoder, "oneDNN " + cpu.isa, frames, &reference, rounds, nullptr));
-    rows.back().note = note;
+    rows.push_back(time_encoder(*encoder, config.label, frames, &reference, rounds, nullptr));
+    if (config.algorithm == "onednn-winograd") rows.back().algorithm = "onednn-winograd";
+    if (!note.empty()) rows.back().note = note + "; ";
+    rows.back().note += encoder->info().convolution;
   }
 
   if (!dump_dir.empty()) {
@@ -266,7 +308,8 @@ int run(int rounds, int threads, const std::string& images_where, const std::str
     j["trunk_sha256"] = manifest.sha256;
     j["results"] = nlohmann::json::array();
     for (const Row& r : rows) {
-      nlohmann::json e{{"engine", r.engine}, {"precision", r.precision}, {"ran", r.ran}, {"note", r.note}};
+      nlohmann::json e{{"engine", r.engine}, {"precision", r.precision}, {"algorithm", r.algorithm},
+                       {"ran", r.ran}, {"note", r.note}};
       if (r.ran) {
         e["median_s"] = r.per_frame.median();
         e["min_s"] = r.per_frame.min();
@@ -284,17 +327,17 @@ int run(int rounds, int threads, const std::string& images_where, const std::str
               frames.size(), rounds, threads);
   std::printf("CPU: %s (%s), oneDNN ISA %s; 1-min load average at start %.1f\n", machine.cpu.c_str(),
               machine.simd.c_str(), cpu.isa.c_str(), machine.load_average);
-  std::printf("\n| engine | precision | median s/frame | range | CPU s/frame | x OpenCV fp32 | rel L2 vs OpenCV | note |\n"
-              "|---|---|---|---|---|---|---|---|\n");
+  std::printf("\n| engine | precision | algorithm | median s/frame | range | CPU s/frame | x OpenCV fp32 | rel L2 vs OpenCV | note |\n"
+              "|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
     if (!r.ran) {
-      std::printf("| %s | %s | - | - | - | - | - | not run: %s |\n", r.engine.c_str(), r.precision.c_str(),
-                  r.note.c_str());
+      std::printf("| %s | %s | %s | - | - | - | - | - | not run: %s |\n", r.engine.c_str(), r.precision.c_str(),
+                  r.algorithm.c_str(), r.note.c_str());
       continue;
     }
-    std::printf("| %s | %s | %.3f | %.3f-%.3f | %.3f | %.2f | %.2g | %s |\n", r.engine.c_str(), r.precision.c_str(),
-                r.per_frame.median(), r.per_frame.min(), r.per_frame.max(), r.cpu_per_frame.median(),
-                opencv_median / r.per_frame.median(), r.max_error, r.note.c_str());
+    std::printf("| %s | %s | %s | %.3f | %.3f-%.3f | %.3f | %.2f | %.2g | %s |\n", r.engine.c_str(),
+                r.precision.c_str(), r.algorithm.c_str(), r.per_frame.median(), r.per_frame.min(), r.per_frame.max(),
+                r.cpu_per_frame.median(), opencv_median / r.per_frame.median(), r.max_error, r.note.c_str());
   }
   return 0;
 }
@@ -306,14 +349,18 @@ int main(int argc, char** argv) {
   int rounds = 3, threads = 2;
   std::string images = "tests/vision/images", trunk, dump_dir;
   bool json_output = false;
+  std::vector<std::string> only;
   app.add_option("--rounds", rounds, "Timed passes over the frames per engine")->check(CLI::Range(1, 1000));
   app.add_option("--threads", threads, "Threads for every engine")->check(CLI::PositiveNumber);
   app.add_option("--images", images, "An image, or a folder of .png/.jpg frames");
   app.add_option("--trunk", trunk, "The trunk ONNX (default: the usual search)");
   app.add_option("--dump-dir", dump_dir, "Write inputs.f32 and reference.f32 here for other engines");
   app.add_flag("--json", json_output, "Print one JSON object instead of the table");
+  app.add_option("--only", only, "Time only these oneDNN rows (OpenCV dnn always runs): fp32-direct, bf16-direct, "
+                                 "int8-direct, fp32-winograd, fp32-onednn-winograd, auto-auto")
+      ->delimiter(',');
   CLI11_PARSE(app, argc, argv);
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
-  return run(rounds, threads, images, trunk, json_output, dump_dir);
+  return run(rounds, threads, images, trunk, json_output, dump_dir, only);
 }
 #endif  // H2RAT_WITH_ONEDNN

@@ -76,8 +76,7 @@ class FeatureSource {
     if (o.encode || explicit_encoder) {
       if (Status s = open_encoder(o, model); !s) return s;
       if (o.encode) return Status::Ok();
-      const std::string tag = std::string(h2rat::backend_name(encoder_->info().backend)) + "-" +
-                              h2rat::precision_name(encoder_->info().precision);
+      const std::string tag = h2rat_cli::cache_tag(encoder_->info());
       if (open_cache(o, model, tag, frames)) encoder_.reset();
       return Status::Ok();
     }
@@ -94,8 +93,7 @@ class FeatureSource {
   std::string describe() const {
     if (!encoder_) return "cache " + cache_.info().tag + " (" + cache_.info().isa + ")";
     const h2rat::EncoderInfo& i = encoder_->info();
-    return std::string("encoder ") + h2rat::backend_name(i.backend) + "-" + h2rat::precision_name(i.precision) +
-           " (" + i.isa + ")";
+    return "encoder " + h2rat_cli::cache_tag(i) + " (" + i.isa + ")";
   }
 
  private:

@@ -15,6 +15,9 @@ void add_encoder_flags(CLI::App& app, EncoderFlags& flags) {
       ->check(CLI::IsMember({"auto", "opencv", "onednn"}));
   app.add_option("--precision", flags.precision, "Trunk precision: auto, fp32, bf16 or int8")
       ->check(CLI::IsMember({"auto", "fp32", "bf16", "int8"}));
+  app.add_option("--algorithm", flags.algorithm,
+                 "Trunk convolution: auto, direct or winograd (fp32 Winograd F(4x4,3x3), oneDNN backend)")
+      ->check(CLI::IsMember({"auto", "direct", "winograd"}));
   app.add_option("--threads", flags.threads, "Threads for the trunk (0 = all cores)")->check(CLI::NonNegativeNumber);
 }
 
@@ -28,7 +31,16 @@ Status open_encoder(const EncoderFlags& flags, std::unique_ptr<h2rat::FrameEncod
   if (!h2rat::parse_precision(flags.precision, eo.precision))
     return Status::Error(StatusCode::invalid_argument, "unknown precision '%s' (auto, fp32, bf16 or int8)",
                          flags.precision.c_str());
+  if (!h2rat::parse_algorithm(flags.algorithm, eo.algorithm))
+    return Status::Error(StatusCode::invalid_argument, "unknown algorithm '%s' (auto, direct or winograd)",
+                         flags.algorithm.c_str());
   return h2rat::FrameEncoder::open(eo, out);
+}
+
+std::string cache_tag(const h2rat::EncoderInfo& info) {
+  std::string tag = std::string(h2rat::backend_name(info.backend)) + "-" + h2rat::precision_name(info.precision);
+  if (info.algorithm == h2rat::Algorithm::winograd) tag += "-winograd";
+  return tag;
 }
 
 Status read_frame(const std::string& path, cv::Mat& image) noexcept {

@@ -1,5 +1,5 @@
 // What h2rat_extract and h2rat_eval share about running the trunk: the encoder flags (--trunk, --backend,
-// --precision, --threads), opening the FrameEncoder they ask for, reading a frame file, and reporting a
+// --precision, --algorithm, --threads), opening the FrameEncoder they ask for, reading a frame file, and reporting a
 // failed Status as the exit code both tools document. One copy, so the two tools cannot drift apart.
 // Built as the static library h2rat_encoder_cli (apps/h2rat_extract/CMakeLists.txt); not part of libh2rat.
 #pragma once
@@ -16,17 +16,21 @@
 namespace h2rat_cli {
 
 struct EncoderFlags {
-  std::string trunk, backend = "auto", precision = "auto";
+  std::string trunk, backend = "auto", precision = "auto", algorithm = "auto";
   int threads = 0;
-  // Whether --backend or --precision names something other than auto.
-  bool explicit_choice() const { return backend != "auto" || precision != "auto"; }
+  // Whether --backend, --precision or --algorithm names something other than auto.
+  bool explicit_choice() const { return backend != "auto" || precision != "auto" || algorithm != "auto"; }
 };
 
-// Adds --trunk, --backend, --precision and --threads to `app`, writing into `flags`.
+// Adds --trunk, --backend, --precision, --algorithm and --threads to `app`, writing into `flags`.
 void add_encoder_flags(CLI::App& app, EncoderFlags& flags);
 
 // FrameEncoder::open with what the flags ask for.
 h2rat::Status open_encoder(const EncoderFlags& flags, std::unique_ptr<h2rat::FrameEncoder>& out) noexcept;
+
+// The name of a feature cache made by this encoder: "<backend>-<precision>", plus "-winograd" for the
+// Winograd convolution (its features differ from direct ones by rounding, so they are kept apart).
+std::string cache_tag(const h2rat::EncoderInfo& info);
 
 // cv::imread of a frame file, as it is (IMREAD_UNCHANGED: the encoder handles depth and channels).
 // bad_image naming the path when it is missing, unreadable or not an image.

@@ -111,7 +111,7 @@ int run(const Options& o) {
   CacheInfo info;
   info.backend = h2rat::backend_name(ei.backend);
   info.precision = h2rat::precision_name(ei.precision);
-  info.tag = info.backend + "-" + info.precision;
+  info.tag = h2rat_cli::cache_tag(ei);
   info.isa = ei.isa;
   info.trunk_sha256 = ei.trunk_sha256;
   ::mkdir((o.dir + "/features").c_str(), 0777);

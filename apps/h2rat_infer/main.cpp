@@ -69,7 +69,7 @@ void add_options(CLI::App& app, Options& o) {
       ->check(CLI::Range(0, 6));
   app.add_flag("--allow-trunk-mismatch", o.allow_trunk_mismatch,
                "Run even if the trunk is not the one the model was trained on (answers are then meaningless)");
-  app.set_version_flag("--version", std::string("h2rat_infer ") + h2rat::version());
+  app.set_version_flag("--version", std::string("h2rat_infer ") + h2rat::version() + "\n" + h2rat::trunk_capabilities());
   // Conflicts CLI11 can see; the rest are checked in validate().
   image->excludes(video);
   batch->excludes(image)->excludes(video)->excludes(reminder)->excludes(overlay);

@@ -41,6 +41,7 @@ json assessment_json(const h2rat::Model& model, const h2rat::Assessment& a, cons
   j["timing_ms"] = {{"encode", t.encode_ms}, {"assess", t.assess_ms}};
   j["backend"] = h2rat::backend_name(encoder.backend);
   j["precision"] = h2rat::precision_name(encoder.precision);
+  j["algorithm"] = h2rat::algorithm_name(encoder.algorithm);
   j["isa"] = encoder.isa;
   return j;
 }
@@ -92,8 +93,8 @@ std::string assessment_text(const h2rat::Model& model, const h2rat::Assessment& 
   if (a.truncated) s += format("   (reminder cut to its first %.0f words)", a.token_count);
   s += "\n";
   s += format("timing: encode %.1f ms, assess %.3f ms", t.encode_ms, t.assess_ms) + " (" +
-       h2rat::backend_name(encoder.backend) + " " + h2rat::precision_name(encoder.precision) + ", " +
-       encoder.isa + ")\n";
+       h2rat::backend_name(encoder.backend) + " " + h2rat::precision_name(encoder.precision) + " " +
+       h2rat::algorithm_name(encoder.algorithm) + ", " + encoder.isa + ")\n";
   return s;
 }
 

@@ -17,10 +17,15 @@ namespace h2rat {
 
 enum class Backend { auto_select, opencv, onednn };
 enum class Precision { auto_select, fp32, bf16, int8 };
+// How the oneDNN backend computes the trunk's 3x3 convolutions: direct, or by Winograd's F(4x4, 3x3) in fp32
+// (4x fewer multiplications; conv1_1, with 3 input channels, stays direct). OpenCV dnn runs direct only.
+enum class Algorithm { auto_select, direct, winograd };
 const char* backend_name(Backend b) noexcept;      // "auto", "opencv", "onednn"
 const char* precision_name(Precision p) noexcept;  // "auto", "fp32", "bf16", "int8"
+const char* algorithm_name(Algorithm a) noexcept;  // "auto", "direct", "winograd"
 bool parse_backend(const std::string& s, Backend& out) noexcept;
 bool parse_precision(const std::string& s, Precision& out) noexcept;
+bool parse_algorithm(const std::string& s, Algorithm& out) noexcept;
 
 struct EncoderOptions {
   // The trunk ONNX; "" = the default search ($H2RAT_TRUNK, then third_party_weights/ next to the working
@@ -28,6 +33,9 @@ struct EncoderOptions {
   std::string trunk_path;
   Backend backend = Backend::auto_select;
   Precision precision = Precision::auto_select;
+  // auto: the fastest accurate choice for this CPU (int8 direct where the CPU has VNNI and the trunk a
+  // calibration, else fp32 Winograd where this build has it; see FrameEncoder::open). winograd implies fp32.
+  Algorithm algorithm = Algorithm::auto_select;
   int threads = 0;  // 0 = all cores
 };
 
@@ -35,7 +43,9 @@ struct EncoderOptions {
 struct EncoderInfo {
   Backend backend = Backend::opencv;
   Precision precision = Precision::fp32;
+  Algorithm algorithm = Algorithm::direct;
   std::string isa;            // e.g. "avx512_core_amx", "avx2", "opencv-cpu"
+  std::string convolution;    // how, in words, e.g. "winograd F(4x4,3x3), avx512 transforms"
   std::string trunk_path;
   std::string trunk_sha256;   // of the ONNX file, lower-case hex
 };
@@ -51,6 +61,11 @@ class FrameEncoder {
   virtual Status encode(const cv::Mat& image, float* features) noexcept = 0;
   virtual const EncoderInfo& info() const noexcept = 0;
 };
+
+// What this build and CPU offer the trunk, in one line for --version: the backends, oneDNN's ISA and the
+// convolution fp32 runs by default, e.g. "trunk backends: opencv, onednn (avx512_core); fp32 convolution:
+// winograd F(4x4,3x3), avx512 transforms". (What an open encoder runs is in its EncoderInfo.)
+std::string trunk_capabilities();
 
 // Refuses (trunk_mismatch) an encoder whose trunk is not the one the model was trained on; with
 // allow_mismatch the check only prints a warning to stderr and returns ok.

@@ -35,6 +35,25 @@ const char* precision_name(Precision p) noexcept {
   return "unknown";
 }
 
+const char* algorithm_name(Algorithm a) noexcept {
+  switch (a) {
+    case Algorithm::auto_select: return "auto";
+    case Algorithm::direct: return "direct";
+    case Algorithm::winograd: return "winograd";
+  }
+  return "unknown";
+}
+
+bool parse_algorithm(const std::string& s, Algorithm& out) noexcept {
+  for (Algorithm a : {Algorithm::auto_select, Algorithm::direct, Algorithm::winograd}) {
+    if (s == algorithm_name(a)) {
+      out = a;
+      return true;
+    }
+  }
+  return false;
+}
+
 bool parse_backend(const std::string& s, Backend& out) noexcept {
   for (Backend b : {Backend::auto_select, Backend::opencv, Backend::onednn}) {
     if (s == backend_name(b)) {
@@ -83,6 +102,7 @@ Status open_auto(const EncoderOptions& options, const TrunkManifest& manifest,
   const Status s = open_onednn(onednn, manifest, out);
   if (s) return s;
   if (options.precision != Precision::auto_select && options.precision != Precision::fp32) return s;
+  if (options.algorithm == Algorithm::winograd) return s;  // OpenCV dnn has no Winograd to fall back to
   const Status fallback = open_opencv_trunk(opencv, manifest, out);
   if (fallback) {
     std::fprintf(stderr, "h2rat: warning: oneDNN backend unavailable (%s); using OpenCV dnn\n", s.message());
@@ -94,6 +114,14 @@ Status open_auto(const EncoderOptions& options, const TrunkManifest& manifest,
 }
 
 }  // namespace
+
+std::string trunk_capabilities() {
+#if defined(H2RAT_WITH_ONEDNN)
+  return "trunk backends: opencv, " + onednn::describe_capabilities();
+#else
+  return "trunk backends: opencv (this build has no oneDNN); fp32 convolution: direct";
+#endif
+}
 
 Status FrameEncoder::open(const EncoderOptions& options, std::unique_ptr<FrameEncoder>& out) noexcept {
   out.reset();

@@ -1,6 +1,11 @@
 // OpenCV dnn frame encoder.
 #include "vision/opencv_trunk.h"
 
+#include <cstdio>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <opencv2/core/utility.hpp>
 #include <opencv2/dnn.hpp>
 
@@ -29,6 +34,8 @@ class OpenCvTrunkEncoder final : public FrameEncoder {
     info_.backend = Backend::opencv;
     info_.precision = Precision::fp32;
     info_.isa = opencv_isa();
+    info_.algorithm = Algorithm::direct;
+    info_.convolution = "direct (OpenCV dnn)";
     info_.trunk_path = manifest.trunk_path;
     info_.trunk_sha256 = manifest.sha256;
   }
@@ -104,6 +111,10 @@ Status open_opencv_trunk(const EncoderOptions& options, const TrunkManifest& man
   if (options.threads < 0) {
     return Status::Error(StatusCode::invalid_argument, "threads must be >= 0, got %d", options.threads);
   }
+  if (options.algorithm == Algorithm::winograd) {
+    return Status::Error(StatusCode::unsupported, "the OpenCV dnn backend runs the direct convolution only, not "
+                         "winograd (use the onednn backend)");
+  }
   const int threads = options.threads > 0 ? options.threads : cv::getNumberOfCPUs();
   try {
     cv::dnn::Net net = cv::dnn::readNetFromONNX(manifest.trunk_path);
@@ -113,6 +124,11 @@ Status open_opencv_trunk(const EncoderOptions& options, const TrunkManifest& man
     net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
     net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
     if (Status s = check_output_shape(net, manifest); !s) return s;
+#if defined(__GLIBC__)
+    // The importer's copy of the ONNX protobuf (the 59 MB of weights once more) was freed into the heap,
+    // where glibc keeps it resident; the first forward then maps its activations beside it. Give it back.
+    malloc_trim(0);
+#endif
     cv::setNumThreads(threads);
     out = std::make_unique<OpenCvTrunkEncoder>(std::move(net), manifest, threads);
     return Status::Ok();

@@ -47,7 +47,8 @@ std::vector<float> check_schema(const json& j, bool batch) {
   std::set<std::string> keys;
   for (auto it = j.begin(); it != j.end(); ++it) keys.insert(it.key());
   std::set<std::string> expected{"type", "probabilities", "attention", "attention_layer1", "focus", "correction",
-                                 "tokens", "unknown_words", "timing_ms", "backend", "precision", "isa"};
+                                 "tokens", "unknown_words", "timing_ms", "backend", "precision", "algorithm",
+                                 "isa"};
   if (batch) expected.insert({"line", "truncated"});
   EXPECT_EQ(keys, expected);
   double psum = 0;

@@ -103,11 +103,13 @@ TEST_F(InferErrors, HelpAndVersion) {
   EXPECT_EQ(r.code, 0);
   EXPECT_TRUE(contains(r.out, "Exit codes: 0 ok, 1 other failure, 2 usage, 3 unreadable input, 4 bad model"));
   for (const char* flag : {"--image", "--reminder", "--json", "--overlay", "--video", "--at", "--batch", "--model",
-                           "--trunk", "--threads", "--border", "--backend", "--precision", "--allow-trunk-mismatch"})
+                           "--trunk", "--threads", "--border", "--backend", "--precision", "--algorithm",
+                           "--allow-trunk-mismatch"})
     EXPECT_TRUE(contains(r.out, flag)) << flag;
   r = infer("--version");
   EXPECT_EQ(r.code, 0);
   EXPECT_TRUE(contains(r.out, "h2rat_infer 0.")) << r.out;
+  EXPECT_TRUE(contains(r.out, "fp32 convolution: ")) << r.out;  // which convolution the trunk runs here
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 // What encoding a frame allocates. This executable replaces malloc and its relatives (every allocation of the
 // process, from any library or thread, goes through them) and counts what a warmed-up encoder allocates.
 //
-// Our code allocates nothing per frame: primitives, weights, activations and scratchpad are made at open.
+// Our code allocates nothing per frame: primitives, weights, activations, scratchpad and the Winograd layers'
+// workspace are made at open.
 // Two libraries below us still do, and the tests pin exactly that, so any buffer we add per frame fails them:
 //   - oneDNN 2.6's dnnl_primitive_execute copies its arguments into a std::unordered_map on every call (about
 //     six blocks of ~50 bytes per primitive), which its public API gives no way around;
@@ -95,7 +96,8 @@ constexpr long kLargestEncodeAllocation = 64 * 1024;
 constexpr long kMaxEncodeAllocations = 200;
 constexpr long kMaxEncodeBytes = 128 * 1024;
 
-std::unique_ptr<onednn::Vgg16Graph> build_graph(onednn::GraphPrecision precision) {
+std::unique_ptr<onednn::Vgg16Graph> build_graph(onednn::GraphPrecision precision,
+                                                onednn::ConvAlgorithm algorithm = onednn::ConvAlgorithm::direct) {
   const std::string trunk = onednn_test::trunk_or_empty();
   if (trunk.empty()) return nullptr;
   std::vector<onednn::VggConv> convs;
@@ -103,43 +105,59 @@ std::unique_ptr<onednn::Vgg16Graph> build_graph(onednn::GraphPrecision precision
   onednn::Int8Ranges ranges;  // any positive clips: this test is about memory, not accuracy
   ranges.conv_output_max.fill(100.f);
   std::unique_ptr<onednn::Vgg16Graph> graph;
-  const Status st = onednn::Vgg16Graph::build(convs, precision, &ranges, 2, graph);
+  const Status st = onednn::Vgg16Graph::build(convs, precision, &ranges, 2, graph, algorithm);
   EXPECT_TRUE(st.ok()) << st.message();
   return graph;
 }
 
-void expect_graph_creates_no_buffers(onednn::GraphPrecision precision) {
-  std::unique_ptr<onednn::Vgg16Graph> graph = build_graph(precision);
+void expect_graph_creates_no_buffers(onednn::GraphPrecision precision,
+                                     onednn::ConvAlgorithm algorithm = onednn::ConvAlgorithm::direct) {
+  std::unique_ptr<onednn::Vgg16Graph> graph = build_graph(precision, algorithm);
   if (!graph) GTEST_SKIP() << onednn_test::kNoTrunk;
   std::fill(graph->input(), graph->input() + 3 * kFrameSize * kFrameSize, 10.f);
   std::vector<float> features(kFeatureCount);
   ASSERT_TRUE(graph->run(features.data()).ok());  // warm-up: OpenMP starts its threads
   Counted runs[3];
   for (Counted& c : runs) c = count_allocations([&] { EXPECT_TRUE(graph->run(features.data()).ok()); });
-  std::printf("  %s graph run: %ld allocations, %ld bytes, largest %ld (%d primitives)\n",
-              onednn::graph_precision_name(precision), runs[0].allocations, runs[0].bytes, runs[0].largest,
-              graph->primitive_count());
+  std::printf("  %s %s graph run: %ld allocations, %ld bytes, largest %ld (%d primitives, %d executions)\n",
+              onednn::graph_precision_name(precision), onednn::conv_algorithm_name(algorithm), runs[0].allocations,
+              runs[0].bytes, runs[0].largest, graph->primitive_count(), graph->executions_per_run());
   for (const Counted& c : runs) {
     EXPECT_EQ(c.allocations, runs[0].allocations) << "allocations per run must not change";
-    EXPECT_LE(c.allocations, kMaxAllocationsPerPrimitive * graph->primitive_count());
+    EXPECT_LE(c.allocations, kMaxAllocationsPerPrimitive * graph->executions_per_run());
     EXPECT_LE(c.largest, kLargestOnednnAllocation) << "a buffer is allocated per run";
   }
 }
 
 TEST(OnednnAllocations, Fp32GraphRunCreatesNoBuffers) { expect_graph_creates_no_buffers(onednn::GraphPrecision::fp32); }
 TEST(OnednnAllocations, Int8GraphRunCreatesNoBuffers) { expect_graph_creates_no_buffers(onednn::GraphPrecision::int8); }
+// Our Winograd layers take every buffer from the workspace planned at build; oneDNN's argument maps remain,
+// one set per matmul call.
+TEST(OnednnAllocations, WinogradGraphRunCreatesNoBuffers) {
+  expect_graph_creates_no_buffers(onednn::GraphPrecision::fp32, onednn::ConvAlgorithm::winograd);
+}
 
-TEST(OnednnAllocations, EncodeAllocatesOnlySmallBookkeeping) {
+// An encode of each fp32 algorithm. Winograd adds oneDNN's argument maps of its matmul calls (as many as the
+// same graph built here says), each set well under a cache page: the bound grows by that, never by a buffer.
+void expect_encode_allocates_only_small_bookkeeping(Algorithm algorithm) {
   const std::string trunk = onednn_test::trunk_or_empty();
   if (trunk.empty()) GTEST_SKIP() << onednn_test::kNoTrunk;
+  long extra_executions = 0;
+  if (algorithm == Algorithm::winograd) {
+    std::unique_ptr<onednn::Vgg16Graph> graph = build_graph(onednn::GraphPrecision::fp32, onednn::ConvAlgorithm::winograd);
+    ASSERT_TRUE(graph);
+    extra_executions = graph->executions_per_run();
+  }
   EncoderOptions options;
   options.trunk_path = trunk;
   options.backend = Backend::onednn;
   options.precision = Precision::fp32;
+  options.algorithm = algorithm;
   options.threads = 2;
   std::unique_ptr<FrameEncoder> encoder;
   const Status st = FrameEncoder::open(options, encoder);
   ASSERT_TRUE(st.ok()) << st.message();
+  ASSERT_EQ(encoder->info().algorithm, algorithm);
   // A frame of the camera's size and type; the first encode sizes the preprocessing's scratch images.
   cv::Mat image(480, 640, CV_8UC3);
   cv::randu(image, 0, 256);
@@ -149,11 +167,19 @@ TEST(OnednnAllocations, EncodeAllocatesOnlySmallBookkeeping) {
   for (Counted& c : runs)
     c = count_allocations([&] { EXPECT_TRUE(encoder->encode(image, features.data()).ok()); });
   for (const Counted& c : runs) {
-    std::printf("  encode: %ld allocations, %ld bytes, largest %ld\n", c.allocations, c.bytes, c.largest);
-    EXPECT_LE(c.allocations, kMaxEncodeAllocations);
-    EXPECT_LE(c.bytes, kMaxEncodeBytes);
+    std::printf("  %s encode: %ld allocations, %ld bytes, largest %ld\n", algorithm_name(algorithm), c.allocations,
+                c.bytes, c.largest);
+    EXPECT_LE(c.allocations, kMaxEncodeAllocations + kMaxAllocationsPerPrimitive * extra_executions);
+    EXPECT_LE(c.bytes, kMaxEncodeBytes + kLargestOnednnAllocation * extra_executions);
     EXPECT_LE(c.largest, kLargestEncodeAllocation) << "a tensor-sized buffer is allocated per frame";
   }
+}
+
+TEST(OnednnAllocations, EncodeAllocatesOnlySmallBookkeeping) {
+  expect_encode_allocates_only_small_bookkeeping(Algorithm::direct);
+}
+TEST(OnednnAllocations, WinogradEncodeAllocatesOnlySmallBookkeeping) {
+  expect_encode_allocates_only_small_bookkeeping(Algorithm::winograd);
 }
 
 }  // namespace

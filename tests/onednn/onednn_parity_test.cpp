@@ -1,7 +1,8 @@
-// oneDNN trunk vs OpenCV dnn (the reference) on the committed test images: fp32 within 1e-5 relative L2,
-// bf16 within 2e-2 (CPUs with native bf16 only), int8 within 6e-2 calibrated on these same images, and with
-// the shipped calibration (made on simulator train frames) on the committed simulator test frames; the same
-// frame twice is bit-identical.
+// oneDNN trunk vs OpenCV dnn (the reference) on the committed test images: fp32 within 1e-5 relative L2 with
+// the direct convolution and with our Winograd F(4x4,3x3) (every transform kernel this CPU runs) and oneDNN's
+// own Winograd (where the CPU has it), bf16 within 2e-2 (CPUs with native bf16 only), int8 within 6e-2
+// calibrated on these same images, and with the shipped calibration (made on simulator train frames) on the
+// committed simulator test frames; the same frame twice is bit-identical, Winograd included.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,7 +15,11 @@
 #include "h2rat/vision.h"
 #include "onednn_test_support.h"
 #include "vision/onednn/int8_calibration.h"
+#include "vision/onednn/onednn_trunk.h"
 #include "vision/onednn/vgg16_graph.h"
+#include "vision/onednn/winograd_kernels.h"
+#include "vision/preprocess.h"
+#include "vision/trunk_manifest.h"
 
 namespace h2rat {
 namespace {
@@ -69,11 +74,13 @@ class OnednnParity : public ::testing::Test {
     ASSERT_FALSE(images_.empty()) << "no committed test images under tests/vision/images";
   }
 
-  static std::unique_ptr<FrameEncoder> open(Precision precision, const std::string& trunk) {
+  static std::unique_ptr<FrameEncoder> open(Precision precision, const std::string& trunk,
+                                            Algorithm algorithm = Algorithm::direct) {
     EncoderOptions options;
     options.trunk_path = trunk;
     options.backend = Backend::onednn;
     options.precision = precision;
+    options.algorithm = algorithm;
     options.threads = kThreads;
     std::unique_ptr<FrameEncoder> encoder;
     const Status st = FrameEncoder::open(options, encoder);
@@ -93,8 +100,8 @@ class OnednnParity : public ::testing::Test {
       const Status st = encoder.encode(onednn_test::read_image(path), f.data());
       ASSERT_TRUE(st.ok()) << path << ": " << st.message();
       const double err = relative_l2(f, reference(path));
-      std::printf("  %s %s: relative L2 vs OpenCV dnn %.3g\n", precision_name(encoder.info().precision),
-                  std::filesystem::path(path).filename().c_str(), err);
+      std::printf("  %s %s %s: relative L2 vs OpenCV dnn %.3g\n", precision_name(encoder.info().precision),
+                  algorithm_name(encoder.info().algorithm), std::filesystem::path(path).filename().c_str(), err);
       EXPECT_LT(err, tolerance) << path;
     }
   }
@@ -115,6 +122,59 @@ TEST_F(OnednnParity, Fp32MatchesOpenCvDnn) {
   EXPECT_EQ(encoder->info().backend, Backend::onednn);
   EXPECT_EQ(encoder->info().precision, Precision::fp32);
   EXPECT_EQ(encoder->info().isa, onednn::cpu_capabilities().isa);
+  expect_close_to_opencv(*encoder, 1e-5);
+}
+
+// Our Winograd trunk as users run it (the best transforms for this CPU). Its layers measure ~1e-6 against a
+// double-precision direct convolution (winograd_test), and 12 of them stay well inside direct fp32's 1e-5.
+TEST_F(OnednnParity, WinogradFp32MatchesOpenCvDnn) {
+  auto encoder = open(Precision::fp32, trunk_, Algorithm::winograd);
+  ASSERT_TRUE(encoder);
+  EXPECT_EQ(encoder->info().algorithm, Algorithm::winograd);
+  expect_close_to_opencv(*encoder, 1e-5);
+}
+
+// Every transform kernel this CPU runs, on the whole trunk (one image: the portable kernel is slow).
+TEST_F(OnednnParity, WinogradEveryKernelMatchesOpenCvDnn) {
+  TrunkManifest manifest;
+  ASSERT_TRUE(read_trunk_manifest(trunk_, manifest).ok());
+  std::vector<onednn::VggConv> convs;
+  ASSERT_TRUE(onednn::read_vgg16_convs(trunk_, convs).ok());
+  FramePreprocessor preprocessor(manifest.preprocessing);
+  const std::string& image = images_.front();
+  using onednn::winograd::KernelChoice;
+  for (KernelChoice choice : {KernelChoice::generic, KernelChoice::avx2, KernelChoice::avx512}) {
+    const onednn::winograd::Kernels* kernels = onednn::winograd::winograd_kernels(choice);
+    if (kernels == nullptr) continue;  // not on this CPU
+    std::unique_ptr<onednn::Vgg16Graph> graph;
+    const Status st = onednn::Vgg16Graph::build(convs, onednn::GraphPrecision::fp32, nullptr, kThreads, graph,
+                                                onednn::ConvAlgorithm::winograd, choice);
+    ASSERT_TRUE(st.ok()) << st.message();
+    EXPECT_STREQ(graph->winograd_kernel(), kernels->name);
+    ASSERT_TRUE(preprocessor.run(onednn_test::read_image(image), graph->input()).ok());
+    std::vector<float> f(kFeatureCount, -1.f);
+    ASSERT_TRUE(graph->run(f.data()).ok());
+    const double err = relative_l2(f, reference(image));
+    std::printf("  winograd %s kernel: relative L2 vs OpenCV dnn %.3g\n", kernels->name, err);
+    EXPECT_LT(err, 1e-5) << kernels->name;
+  }
+}
+
+// oneDNN's own convolution_winograd, which benchmarks compare: only where oneDNN has it (AVX-512).
+TEST_F(OnednnParity, OnednnWinogradMatchesOpenCvDnnWhereAvailable) {
+  TrunkManifest manifest;
+  ASSERT_TRUE(read_trunk_manifest(trunk_, manifest).ok());
+  EncoderOptions options;
+  options.trunk_path = trunk_;
+  options.precision = Precision::fp32;
+  options.threads = kThreads;
+  std::unique_ptr<FrameEncoder> encoder;
+  const Status st = open_onednn_trunk(options, manifest, onednn::ConvAlgorithm::onednn_winograd, encoder);
+  if (!st) {
+    EXPECT_EQ(st.code(), StatusCode::unsupported) << st.message();
+    GTEST_SKIP() << "oneDNN has no Winograd convolution on " << onednn::cpu_capabilities().isa << ": " << st.message();
+  }
+  EXPECT_EQ(encoder->info().algorithm, Algorithm::winograd);
   expect_close_to_opencv(*encoder, 1e-5);
 }
 
@@ -172,7 +232,8 @@ TEST_F(OnednnParity, Int8WithTheShippedCalibrationWithinSixPercent) {
 }
 
 TEST_F(OnednnParity, SameFrameTwiceGivesIdenticalFeatures) {
-  auto encoder = open(Precision::fp32, trunk_);
+  for (Algorithm algorithm : {Algorithm::direct, Algorithm::winograd}) {
+  auto encoder = open(Precision::fp32, trunk_, algorithm);
   ASSERT_TRUE(encoder);
   const cv::Mat image = onednn_test::read_image(images_.front());
   const cv::Mat other = onednn_test::read_image(images_.back());
@@ -180,7 +241,8 @@ TEST_F(OnednnParity, SameFrameTwiceGivesIdenticalFeatures) {
   ASSERT_TRUE(encoder->encode(image, first.data()).ok());
   ASSERT_TRUE(encoder->encode(other, between.data()).ok());  // buffers hold another frame in between
   ASSERT_TRUE(encoder->encode(image, second.data()).ok());
-  EXPECT_EQ(std::memcmp(first.data(), second.data(), first.size() * sizeof(float)), 0);
+  EXPECT_EQ(std::memcmp(first.data(), second.data(), first.size() * sizeof(float)), 0) << algorithm_name(algorithm);
+  }
 }
 
 }  // namespace

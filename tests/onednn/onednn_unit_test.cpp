@@ -1,5 +1,6 @@
-// The oneDNN backend's choices and refusals: precision selection, bf16 on CPUs without it, int8 without or
-// with a wrong calibration file, unreadable trunks, bad images.
+// The oneDNN backend's choices and refusals: precision and algorithm selection, bf16 on CPUs without it, int8
+// without or with a wrong calibration file, Winograd in another precision or on OpenCV dnn, unreadable trunks,
+// bad images.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "vision/onednn/onednn_trunk.h"
 #include "vision/onednn/vgg16_graph.h"
 #include "vision/onednn/vgg16_weights.h"
+#include "vision/onednn/winograd_kernels.h"
 
 namespace h2rat {
 namespace {
@@ -34,13 +36,21 @@ fs::path uncalibrated_trunk(const fs::path& dir, const std::string& trunk) {
   return linked;
 }
 
-Status open_onednn(Precision precision, const std::string& trunk, std::unique_ptr<FrameEncoder>& out) {
+Status open_onednn(Precision precision, const std::string& trunk, std::unique_ptr<FrameEncoder>& out,
+                   Algorithm algorithm = Algorithm::auto_select, Backend backend = Backend::onednn) {
   EncoderOptions options;
   options.trunk_path = trunk;
-  options.backend = Backend::onednn;
+  options.backend = backend;
   options.precision = precision;
+  options.algorithm = algorithm;
   options.threads = 1;
   return FrameEncoder::open(options, out);
+}
+
+// Where our Winograd has vector transforms (AVX2 or AVX-512), fp32 runs it unless told otherwise.
+bool winograd_is_the_fp32_default() {
+  const onednn::winograd::Kernels* k = onednn::winograd::winograd_kernels(onednn::winograd::KernelChoice::automatic);
+  return k != nullptr && k->lanes > 1;
 }
 
 onednn::Int8Calibration some_calibration(const std::string& sha) {
@@ -199,6 +209,84 @@ TEST_F(OnednnWithTrunk, Int8WithoutCalibrationIsUnsupported) {
   EXPECT_EQ(st.code(), StatusCode::unsupported);
   EXPECT_NE(std::string(st.message()).find("h2rat_calibrate"), std::string::npos) << st.message();
   fs::remove_all(dir);
+}
+
+TEST(EncoderAlgorithm, NamesRoundTrip) {
+  for (Algorithm a : {Algorithm::auto_select, Algorithm::direct, Algorithm::winograd}) {
+    Algorithm parsed = Algorithm::direct;
+    ASSERT_TRUE(parse_algorithm(algorithm_name(a), parsed)) << algorithm_name(a);
+    EXPECT_EQ(parsed, a);
+  }
+  Algorithm parsed = Algorithm::direct;
+  EXPECT_FALSE(parse_algorithm("fft", parsed));
+  EXPECT_FALSE(parse_algorithm("", parsed));
+}
+
+TEST_F(OnednnWithTrunk, WinogradRunsFp32AndSaysSo) {
+  std::unique_ptr<FrameEncoder> encoder;
+  for (Precision p : {Precision::auto_select, Precision::fp32}) {
+    const Status st = open_onednn(p, trunk_, encoder, Algorithm::winograd);
+    ASSERT_TRUE(st.ok()) << st.message();
+    EXPECT_EQ(encoder->info().algorithm, Algorithm::winograd);
+    EXPECT_EQ(encoder->info().precision, Precision::fp32);
+    EXPECT_NE(encoder->info().convolution.find("winograd"), std::string::npos) << encoder->info().convolution;
+  }
+  // backend auto with winograd asked for: oneDNN (OpenCV dnn has none)
+  ASSERT_TRUE(open_onednn(Precision::auto_select, trunk_, encoder, Algorithm::winograd, Backend::auto_select).ok());
+  EXPECT_EQ(encoder->info().backend, Backend::onednn);
+  EXPECT_EQ(encoder->info().algorithm, Algorithm::winograd);
+}
+
+TEST_F(OnednnWithTrunk, WinogradIsRefusedInOtherPrecisionsAndOnOpenCv) {
+  std::unique_ptr<FrameEncoder> encoder;
+  for (Precision p : {Precision::bf16, Precision::int8}) {
+    const Status st = open_onednn(p, trunk_, encoder, Algorithm::winograd);
+    EXPECT_EQ(st.code(), StatusCode::unsupported) << precision_name(p);
+    EXPECT_NE(std::string(st.message()).find(p == Precision::int8 && !fs::exists(trunk_ + ".int8-calibration.json")
+                                                 ? "int8"
+                                                 : "fp32"),
+              std::string::npos)
+        << st.message();
+    EXPECT_FALSE(encoder);
+  }
+  const Status st = open_onednn(Precision::fp32, trunk_, encoder, Algorithm::winograd, Backend::opencv);
+  EXPECT_EQ(st.code(), StatusCode::unsupported);
+  EXPECT_NE(std::string(st.message()).find("winograd"), std::string::npos) << st.message();
+}
+
+TEST_F(OnednnWithTrunk, Fp32PicksWinogradWhereItHasVectorKernels) {
+  std::unique_ptr<FrameEncoder> encoder;
+  ASSERT_TRUE(open_onednn(Precision::fp32, trunk_, encoder).ok());
+  EXPECT_EQ(encoder->info().algorithm, winograd_is_the_fp32_default() ? Algorithm::winograd : Algorithm::direct);
+  ASSERT_TRUE(open_onednn(Precision::fp32, trunk_, encoder, Algorithm::direct).ok());
+  EXPECT_EQ(encoder->info().algorithm, Algorithm::direct);
+  EXPECT_EQ(encoder->info().convolution, "direct (oneDNN)");
+  // int8 and bf16 keep the direct convolution
+  if (fs::exists(trunk_ + ".int8-calibration.json")) {
+    ASSERT_TRUE(open_onednn(Precision::int8, trunk_, encoder).ok());
+    EXPECT_EQ(encoder->info().algorithm, Algorithm::direct);
+  }
+}
+
+TEST_F(OnednnWithTrunk, CalibrationRefusesTheWinogradGraph) {
+  std::vector<onednn::VggConv> convs;
+  ASSERT_TRUE(onednn::read_vgg16_convs(trunk_, convs).ok());
+  std::unique_ptr<onednn::Vgg16Graph> graph;
+  ASSERT_TRUE(onednn::Vgg16Graph::build(convs, onednn::GraphPrecision::fp32, nullptr, 1, graph,
+                                        onednn::ConvAlgorithm::winograd)
+                  .ok());
+  struct Ignore : onednn::ActivationObserver {
+    void observe(int, const float*, size_t) override {}
+  } observer;
+  std::vector<float> f(kFeatureCount);
+  EXPECT_EQ(graph->run_observed(f.data(), observer).code(), StatusCode::invalid_argument);
+  // and a Winograd graph in int8 is refused at build
+  onednn::Int8Ranges ranges;
+  ranges.conv_output_max.fill(1.f);
+  EXPECT_EQ(onednn::Vgg16Graph::build(convs, onednn::GraphPrecision::int8, &ranges, 1, graph,
+                                      onednn::ConvAlgorithm::winograd)
+                .code(),
+            StatusCode::unsupported);
 }
 
 TEST_F(OnednnWithTrunk, EncodeRejectsBadInput) {

@@ -7,6 +7,7 @@
 #include "vision/onednn/int8_calibration.h"
 #include "vision/onednn/vgg16_graph.h"
 #include "vision/onednn/vgg16_weights.h"
+#include "vision/onednn/winograd_kernels.h"
 #include "vision/preprocess.h"
 #include "vision/trunk_manifest.h"
 
@@ -14,6 +15,7 @@ namespace h2rat {
 namespace {
 
 using onednn::GraphPrecision;
+
 
 class OnednnFrameEncoder final : public FrameEncoder {
  public:
@@ -81,6 +83,47 @@ Precision to_precision(GraphPrecision p) {
   return Precision::fp32;
 }
 
+// Our Winograd is the fp32 choice where its transforms have vector kernels (AVX2 or AVX-512); the portable
+// kernel is there for correctness on other CPUs, where direct is kept.
+bool winograd_pays(const onednn::CpuCapabilities&) {
+  const onednn::winograd::Kernels* k = onednn::winograd::winograd_kernels(onednn::winograd::KernelChoice::automatic);
+  return k != nullptr && k->lanes > 1;
+}
+
+// The algorithm for a resolved precision: Winograd runs fp32 only.
+Status choose_algorithm(Algorithm requested, GraphPrecision precision, const onednn::CpuCapabilities& cpu,
+                        onednn::ConvAlgorithm& out) {
+  switch (requested) {
+    case Algorithm::direct: out = onednn::ConvAlgorithm::direct; return Status::Ok();
+    case Algorithm::winograd:
+      if (precision != GraphPrecision::fp32)
+        return Status::Error(StatusCode::unsupported, "the winograd algorithm runs fp32 only, not %s: use "
+                             "--precision fp32 (or auto), or --algorithm direct",
+                             onednn::graph_precision_name(precision));
+      out = onednn::ConvAlgorithm::winograd;
+      return Status::Ok();
+    case Algorithm::auto_select:
+      out = precision == GraphPrecision::fp32 && winograd_pays(cpu) ? onednn::ConvAlgorithm::winograd
+                                                                     : onednn::ConvAlgorithm::direct;
+      return Status::Ok();
+  }
+  return Status::Error(StatusCode::invalid_argument, "unknown algorithm %d", static_cast<int>(requested));
+}
+
+Algorithm to_algorithm(onednn::ConvAlgorithm a) {
+  return a == onednn::ConvAlgorithm::direct ? Algorithm::direct : Algorithm::winograd;
+}
+
+std::string convolution_text(const onednn::Vgg16Graph& graph) {
+  switch (graph.algorithm()) {
+    case onednn::ConvAlgorithm::direct: return "direct (oneDNN)";
+    case onednn::ConvAlgorithm::winograd:
+      return std::string("winograd F(4x4,3x3), ") + graph.winograd_kernel() + " transforms, oneDNN matmul";
+    case onednn::ConvAlgorithm::onednn_winograd: return "winograd (oneDNN convolution_winograd)";
+  }
+  return "unknown";
+}
+
 Status check_geometry(const TrunkManifest& manifest) {
   const std::vector<int> in{1, 3, kFrameSize, kFrameSize}, out{1, kFeatureChannels, kGridSize, kGridSize};
   if (manifest.input_shape != in || manifest.output_shape != out || manifest.preprocessing.input_size != kFrameSize)
@@ -108,14 +151,19 @@ onednn::GraphPrecision onednn::auto_graph_precision(const CpuCapabilities& cpu, 
   return cpu.native_bf16 ? GraphPrecision::bf16 : GraphPrecision::fp32;
 }
 
-Status open_onednn_trunk(const EncoderOptions& options, const TrunkManifest& manifest,
-                         std::unique_ptr<FrameEncoder>& out) noexcept {
+namespace {
+Status open_trunk(const EncoderOptions& options, const TrunkManifest& manifest,
+                  const onednn::ConvAlgorithm* forced_algorithm, std::unique_ptr<FrameEncoder>& out) noexcept {
   try {
     if (Status st = check_geometry(manifest); !st) return st;
     const onednn::CpuCapabilities cpu = onednn::cpu_capabilities();
     GraphPrecision precision = GraphPrecision::fp32;
     onednn::Int8Calibration calibration;
-    if (options.precision == Precision::auto_select) {
+    const bool winograd = forced_algorithm != nullptr ? *forced_algorithm != onednn::ConvAlgorithm::direct
+                                                      : options.algorithm == Algorithm::winograd;
+    if (options.precision == Precision::auto_select && winograd) {
+      precision = GraphPrecision::fp32;  // what Winograd runs
+    } else if (options.precision == Precision::auto_select) {
       precision = choose_auto(cpu, manifest, calibration);
     } else {
       if (Status st = to_graph_precision(options.precision, cpu, precision); !st) return st;
@@ -124,15 +172,24 @@ Status open_onednn_trunk(const EncoderOptions& options, const TrunkManifest& man
           return Status::Error(st.code() == StatusCode::not_found ? StatusCode::unsupported : st.code(),
                                "int8: %s", st.message());
     }
+    onednn::ConvAlgorithm algorithm = onednn::ConvAlgorithm::direct;
+    if (forced_algorithm != nullptr)
+      algorithm = *forced_algorithm;
+    else if (Status st = choose_algorithm(options.algorithm, precision, cpu, algorithm); !st)
+      return st;
     std::vector<onednn::VggConv> convs;
     if (Status st = onednn::read_vgg16_convs(manifest.trunk_path, convs); !st) return st;
     std::unique_ptr<onednn::Vgg16Graph> graph;
     const onednn::Int8Ranges* ranges = precision == GraphPrecision::int8 ? &calibration.ranges : nullptr;
-    if (Status st = onednn::Vgg16Graph::build(convs, precision, ranges, options.threads, graph); !st) return st;
+    if (Status st = onednn::Vgg16Graph::build(std::move(convs), precision, ranges, options.threads, graph, algorithm);
+        !st)
+      return st;
 
     EncoderInfo info;
     info.backend = Backend::onednn;
     info.precision = to_precision(precision);
+    info.algorithm = to_algorithm(graph->algorithm());
+    info.convolution = convolution_text(*graph);
     info.isa = cpu.isa;
     info.trunk_path = manifest.trunk_path;
     info.trunk_sha256 = manifest.sha256;
@@ -141,6 +198,28 @@ Status open_onednn_trunk(const EncoderOptions& options, const TrunkManifest& man
   } catch (const std::exception& e) {
     return Status::Error(StatusCode::internal, "opening the oneDNN trunk: %s", e.what());
   }
+}
+}  // namespace
+
+std::string onednn::describe_capabilities() {
+  const CpuCapabilities cpu = cpu_capabilities();
+  std::string s = "onednn (" + cpu.isa + "); fp32 convolution: ";
+  if (winograd_pays(cpu))
+    s += std::string("winograd F(4x4,3x3), ") +
+         winograd::winograd_kernels(winograd::KernelChoice::automatic)->name + " transforms";
+  else
+    s += "direct";
+  return s;
+}
+
+Status open_onednn_trunk(const EncoderOptions& options, const TrunkManifest& manifest,
+                         std::unique_ptr<FrameEncoder>& out) noexcept {
+  return open_trunk(options, manifest, nullptr, out);
+}
+
+Status open_onednn_trunk(const EncoderOptions& options, const TrunkManifest& manifest,
+                         onednn::ConvAlgorithm algorithm, std::unique_ptr<FrameEncoder>& out) noexcept {
+  return open_trunk(options, manifest, &algorithm, out);
 }
 
 }  // namespace h2rat

@@ -22,11 +22,18 @@ struct TrunkManifest;
 Status open_onednn_trunk(const EncoderOptions& options, const TrunkManifest& manifest,
                          std::unique_ptr<FrameEncoder>& out) noexcept;
 
+// The same with the convolution algorithm given instead of options.algorithm, e.g. oneDNN's own Winograd
+// (ConvAlgorithm::onednn_winograd, which the public options do not offer: benchmarks compare it).
+Status open_onednn_trunk(const EncoderOptions& options, const TrunkManifest& manifest,
+                         onednn::ConvAlgorithm algorithm, std::unique_ptr<FrameEncoder>& out) noexcept;
+
 namespace onednn {
 // What Precision::auto_select runs on `cpu`: int8 where oneDNN reports VNNI (avx2_vnni, avx512_core_vnni and
 // every ISA above it, AMX included) and the trunk has a usable calibration file (int8_calibrated), else bf16
 // where the CPU has native bf16, else fp32. Why this order: onednn_trunk.cpp and docs/benchmarks.md.
 GraphPrecision auto_graph_precision(const CpuCapabilities& cpu, bool int8_calibrated) noexcept;
+// "onednn (<isa>); fp32 convolution: ..." for trunk_capabilities().
+std::string describe_capabilities();
 }  // namespace onednn
 
 }  // namespace h2rat

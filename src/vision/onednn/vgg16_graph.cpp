@@ -8,10 +8,15 @@
 #include <cstring>
 #include <exception>
 #include <sstream>
+#include <stdexcept>
 
 #include <oneapi/dnnl/dnnl.hpp>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "h2rat/h2rat.h"
+#include "vision/onednn/winograd_conv.h"
 
 namespace h2rat::onednn {
 namespace {
@@ -30,6 +35,13 @@ void set_openmp_threads(int threads) noexcept {
   using SetNumThreads = void (*)(int);
   static const auto fn = reinterpret_cast<SetNumThreads>(dlsym(RTLD_DEFAULT, "omp_set_num_threads"));
   if (fn != nullptr) fn(threads);
+}
+
+// The team OpenMP would start on this thread now (what threads = 0 means).
+int openmp_max_threads() noexcept {
+  using GetMaxThreads = int (*)();
+  static const auto fn = reinterpret_cast<GetMaxThreads>(dlsym(RTLD_DEFAULT, "omp_get_max_threads"));
+  return fn != nullptr ? std::max(fn(), 1) : 1;
 }
 
 const char* isa_name(dnnl::cpu_isa isa) {
@@ -84,6 +96,7 @@ struct Step {
   dnnl::memory src, dst;
   size_t scratchpad_bytes = 0;
   int conv_index = -1;  // >= 0 for a convolution (its ReLU output is what calibration records)
+  std::unique_ptr<winograd::Conv> winograd;  // set: this step is our Winograd layer, not a oneDNN primitive
 };
 
 memory::dims nchw_dims(int c, int hw) { return {1, c, hw, hw}; }
@@ -97,6 +110,15 @@ dnnl::primitive_attr base_attr() {
 bool is_reference(const std::string& impl) { return impl.rfind("ref", 0) == 0; }
 
 }  // namespace
+
+const char* conv_algorithm_name(ConvAlgorithm a) noexcept {
+  switch (a) {
+    case ConvAlgorithm::direct: return "direct";
+    case ConvAlgorithm::winograd: return "winograd";
+    case ConvAlgorithm::onednn_winograd: return "onednn-winograd";
+  }
+  return "unknown";
+}
 
 const char* graph_precision_name(GraphPrecision p) noexcept {
   switch (p) {
@@ -122,21 +144,29 @@ CpuCapabilities cpu_capabilities() noexcept {
 
 struct Vgg16Graph::Impl {
   GraphPrecision precision = GraphPrecision::fp32;
+  ConvAlgorithm algorithm = ConvAlgorithm::direct;
+  const winograd::Kernels* kernels = nullptr;  // ours, for ConvAlgorithm::winograd
   CpuCapabilities cpu;
   int threads = 0;
+  int team = 1;  // the OpenMP team our Winograd layers are planned for
   dnnl::engine engine{dnnl::engine::kind::cpu, 0};
   dnnl::stream stream{engine};
   AlignedBuffer input_buffer, activations[2], scratchpad;
+  AlignedBuffer winograd_shared, winograd_threads, winograd_scratchpads;  // one slice per thread
   dnnl::memory input_mem, output_mem, scratchpad_mem;
   std::vector<Step> steps;
   int layout_reorders = 0;
 
-  void build(const std::vector<VggConv>& convs, const Int8Ranges* ranges);
-  void add_conv(const VggConv& conv, int index, memory::desc& cur, const Int8Ranges* ranges);
+  // release: the same convs, whose weights are freed layer by layer (or null to keep them).
+  void build(const std::vector<VggConv>& convs, const Int8Ranges* ranges, std::vector<VggConv>* release);
+  void add_conv(const VggConv& conv, int index, memory::desc& cur, const Int8Ranges* ranges,
+                tag dst_tag = tag::any);
+  void add_winograd(const VggConv& conv, int index, memory::desc& cur);
   void add_pool(const VggConv& conv, memory::desc& cur);
   void add_reorder(const std::string& name, const memory::desc& from, const memory::desc& to, float scale,
                    bool layout_only);
   void bind_memories();
+  void bind_winograd();
   Status execute(ActivationObserver* observer) noexcept;
 };
 
@@ -164,7 +194,8 @@ void Vgg16Graph::Impl::add_reorder(const std::string& name, const memory::desc& 
   steps.push_back(std::move(step));
 }
 
-void Vgg16Graph::Impl::add_conv(const VggConv& conv, int index, memory::desc& cur, const Int8Ranges* ranges) {
+void Vgg16Graph::Impl::add_conv(const VggConv& conv, int index, memory::desc& cur, const Int8Ranges* ranges,
+                                tag dst_tag) {
   const bool int8 = act_type(precision, index) == dt::u8;
   const dt act = act_type(precision, index);
   const dt wei = int8 ? dt::s8 : act;
@@ -175,7 +206,7 @@ void Vgg16Graph::Impl::add_conv(const VggConv& conv, int index, memory::desc& cu
   // full resolution instead of 255 levels.
   const bool last = index + 1 == kVggConvCount;
   const dt dst_type = int8 && last ? dt::f32 : act;
-  const memory::desc dst_any(nchw_dims(oc, hw), dst_type, tag::any);
+  const memory::desc dst_any(nchw_dims(oc, hw), dst_type, dst_tag);
   const memory::desc w_any(w_dims, wei, tag::any), b_md(b_dims, dt::f32, tag::x);
 
   // int8 scales: activations are q = x * s (s = 255 / calibrated max); weights per output channel
@@ -201,9 +232,13 @@ void Vgg16Graph::Impl::add_conv(const VggConv& conv, int index, memory::desc& cu
   ops.append_eltwise(1.f, dnnl::algorithm::eltwise_relu, 0.f, 0.f);
   attr.set_post_ops(ops);
 
+  // oneDNN's Winograd kernels need 16-channel multiples: conv1_1 (3 channels) stays direct.
+  const dnnl::algorithm conv_algorithm = algorithm == ConvAlgorithm::onednn_winograd && index > 0
+                                             ? dnnl::algorithm::convolution_winograd
+                                             : dnnl::algorithm::convolution_direct;
   auto make_pd = [&](const memory::desc& src) {
-    dnnl::convolution_forward::desc d(dnnl::prop_kind::forward_inference, dnnl::algorithm::convolution_direct, src,
-                                      w_any, b_md, dst_any, strides, pad, pad);
+    dnnl::convolution_forward::desc d(dnnl::prop_kind::forward_inference, conv_algorithm, src, w_any, b_md, dst_any,
+                                      strides, pad, pad);
     return dnnl::convolution_forward::primitive_desc(d, attr, engine);
   };
   // Prefer the layout the previous primitive produced (no reorder); accept it only if a real (non-reference)
@@ -265,6 +300,25 @@ void Vgg16Graph::Impl::add_conv(const VggConv& conv, int index, memory::desc& cu
   cur = pd.dst_desc();
 }
 
+// Our Winograd layer as a step: NHWC in (the previous step's output), NHWC out, with the pool after it fused.
+void Vgg16Graph::Impl::add_winograd(const VggConv& conv, int index, memory::desc& cur) {
+  const memory::dims d = cur.dims();
+  const int c = static_cast<int>(d[1]), h = static_cast<int>(d[2]), w = static_cast<int>(d[3]);
+  if (c != conv.in_channels) throw std::runtime_error(conv.name + ": input channels do not match the previous layer");
+  const memory::desc src_md(d, dt::f32, tag::nhwc);
+  if (cur != src_md) add_reorder(conv.name + ".layout", cur, src_md, 1.f, /*layout_only=*/true);
+  Step step;
+  step.name = conv.name;
+  step.winograd = winograd::Conv::create(conv, h, w, *kernels, team, engine);
+  step.impl = step.winograd->describe();
+  step.src_md = src_md;
+  step.dst_md = memory::desc({1, conv.out_channels, step.winograd->out_height(), step.winograd->out_width()}, dt::f32,
+                             tag::nhwc);
+  step.conv_index = index;
+  steps.push_back(std::move(step));
+  cur = steps.back().dst_md;
+}
+
 void Vgg16Graph::Impl::add_pool(const VggConv& conv, memory::desc& cur) {
   const memory::dims d = cur.dims();
   const memory::desc dst_any({d[0], d[1], d[2] / 2, d[3] / 2}, cur.data_type(), tag::any);
@@ -282,31 +336,51 @@ void Vgg16Graph::Impl::add_pool(const VggConv& conv, memory::desc& cur) {
   cur = pd.dst_desc();
 }
 
-void Vgg16Graph::Impl::build(const std::vector<VggConv>& convs, const Int8Ranges* ranges) {
+void Vgg16Graph::Impl::build(const std::vector<VggConv>& convs, const Int8Ranges* ranges,
+                             std::vector<VggConv>* release) {
+  auto done_with = [&](int i) {
+    if (release != nullptr) std::vector<float>().swap((*release)[i].weight);
+  };
   const memory::desc input_md(nchw_dims(3, kFrameSize), dt::f32, tag::nchw);
   memory::desc cur = input_md;
   for (int i = 0; i < kVggConvCount; ++i) {
-    add_conv(convs[i], i, cur, ranges);
+    if (algorithm == ConvAlgorithm::winograd && i > 0) {
+      add_winograd(convs[i], i, cur);  // the pool is fused
+      done_with(i);
+      continue;
+    }
+    // Before our Winograd layers, conv1_1 writes NHWC itself (no reorder of its 51 MB output).
+    add_conv(convs[i], i, cur, ranges, algorithm == ConvAlgorithm::winograd ? tag::nhwc : tag::any);
+    done_with(i);
     if (convs[i].pool_after) add_pool(convs[i], cur);
   }
   // pool5 -> region-major [row][col][channel] floats (NHWC with N = 1); converts bf16, int8 is fp32 already.
   const memory::desc output_md(nchw_dims(kFeatureChannels, kGridSize), dt::f32, tag::nhwc);
-  add_reorder("output", cur, output_md, 1.f, /*layout_only=*/false);
+  if (algorithm != ConvAlgorithm::winograd) add_reorder("output", cur, output_md, 1.f, /*layout_only=*/false);
+#if defined(__GLIBC__)
+  // The released fp32 weights went back to the heap, where glibc keeps them resident (blocks below its mmap
+  // threshold, which grows as large blocks are freed). Return those pages before the activation buffers
+  // (fresh mappings) are made, so the two never add up.
+  if (release != nullptr) malloc_trim(0);
+#endif
   bind_memories();
+  bind_winograd();
 }
 
 // Gives every step its source and destination: the input buffer, then two activation buffers used in turn,
 // then the caller's feature array (set per run). One scratchpad serves all steps (they run one at a time).
 void Vgg16Graph::Impl::bind_memories() {
-  size_t largest = 0, scratch = 0;
-  for (const Step& s : steps) {
-    largest = std::max(largest, s.dst_md.get_size());
-    scratch = std::max(scratch, s.scratchpad_bytes);
+  // Step i writes activations[i % 2] (the last one writes the caller's features): each buffer is as large as
+  // the largest output it holds.
+  size_t largest[2] = {0, 0}, scratch = 0;
+  for (size_t i = 0; i < steps.size(); ++i) {
+    if (i + 1 < steps.size()) largest[i % 2] = std::max(largest[i % 2], steps[i].dst_md.get_size());
+    scratch = std::max(scratch, steps[i].scratchpad_bytes);
   }
   const memory::desc input_md(nchw_dims(3, kFrameSize), dt::f32, tag::nchw);
   input_buffer.allocate(input_md.get_size());
-  activations[0].allocate(largest);
-  activations[1].allocate(largest);
+  activations[0].allocate(largest[0]);
+  activations[1].allocate(largest[1]);
   scratchpad.allocate(scratch);
   input_mem = dnnl::memory(input_md, engine, input_buffer.data);
   scratchpad_mem = dnnl::memory(memory::desc({static_cast<memory::dim>(scratchpad.bytes)}, dt::u8, tag::x), engine,
@@ -321,18 +395,55 @@ void Vgg16Graph::Impl::bind_memories() {
     } else {
       s.dst = dnnl::memory(s.dst_md, engine, activations[i % 2].data);
     }
+    prev = s.dst;
+    if (s.winograd) continue;  // takes the pointers of src and dst at run time
     const bool is_reorder = s.primitive.get_kind() == dnnl::primitive::kind::reorder;
     s.args.push_back({is_reorder ? DNNL_ARG_FROM : DNNL_ARG_SRC, s.src.get()});
     s.args.push_back({is_reorder ? DNNL_ARG_TO : DNNL_ARG_DST, s.dst.get()});
     for (auto& [arg, mem] : s.extra_args) s.args.push_back({arg, mem.get()});
     s.args.push_back({DNNL_ARG_SCRATCHPAD, scratchpad_mem.get()});
-    prev = s.dst;
   }
+}
+
+// One workspace for all our Winograd layers (they run one after another): the largest shared buffer and, per
+// thread of the team, the largest thread slice and scratchpad any layer asks for.
+void Vgg16Graph::Impl::bind_winograd() {
+  winograd::WorkspaceNeeds most;
+  for (const Step& s : steps) {
+    if (!s.winograd) continue;
+    const winograd::WorkspaceNeeds n = s.winograd->needs();
+    most.shared_floats = std::max(most.shared_floats, n.shared_floats);
+    most.thread_floats = std::max(most.thread_floats, n.thread_floats);
+    most.thread_scratchpad_bytes = std::max(most.thread_scratchpad_bytes, n.thread_scratchpad_bytes);
+  }
+  if (most.thread_floats == 0) return;
+  const size_t thread_bytes = (most.thread_floats * sizeof(float) + 63) / 64 * 64;
+  const size_t scratch_bytes = (std::max<size_t>(most.thread_scratchpad_bytes, 1) + 63) / 64 * 64;
+  winograd_shared.allocate(most.shared_floats * sizeof(float));
+  winograd_threads.allocate(thread_bytes * team);
+  winograd_scratchpads.allocate(scratch_bytes * team);
+  winograd::Workspace w;
+  w.shared = static_cast<float*>(winograd_shared.data);
+  for (int t = 0; t < team; ++t) {
+    w.thread.push_back(reinterpret_cast<float*>(static_cast<char*>(winograd_threads.data) + t * thread_bytes));
+    w.thread_scratchpad.push_back(static_cast<char*>(winograd_scratchpads.data) + t * scratch_bytes);
+  }
+  for (Step& s : steps)
+    if (s.winograd) s.winograd->bind(w);
 }
 
 Status Vgg16Graph::Impl::execute(ActivationObserver* observer) noexcept {
   set_openmp_threads(threads);
   for (const Step& s : steps) {
+    if (s.winograd) {
+      // Our layer runs on this thread's OpenMP team; oneDNN's work before it must have finished.
+      void *src = nullptr, *dst = nullptr;
+      if (dnnl_stream_wait(stream.get()) != dnnl_success || dnnl_memory_get_data_handle(s.src.get(), &src) != dnnl_success ||
+          dnnl_memory_get_data_handle(s.dst.get(), &dst) != dnnl_success)
+        return Status::Error(StatusCode::internal, "oneDNN stream failed before %s", s.name.c_str());
+      if (Status st = s.winograd->run(static_cast<const float*>(src), static_cast<float*>(dst)); !st) return st;
+      continue;
+    }
     const dnnl_status_t st = dnnl_primitive_execute(s.primitive.get(), stream.get(), static_cast<int>(s.args.size()),
                                                     s.args.data());
     if (st != dnnl_success)
@@ -352,8 +463,34 @@ Status Vgg16Graph::Impl::execute(ActivationObserver* observer) noexcept {
 Vgg16Graph::Vgg16Graph(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Vgg16Graph::~Vgg16Graph() = default;
 
+namespace {
+Status build_graph(const std::vector<VggConv>& convs, std::vector<VggConv>* release, GraphPrecision precision,
+                   const Int8Ranges* ranges, int threads, ConvAlgorithm algorithm, winograd::KernelChoice kernel,
+                   std::unique_ptr<Vgg16Graph::Impl>& out) noexcept;
+}  // namespace
+
 Status Vgg16Graph::build(const std::vector<VggConv>& convs, GraphPrecision precision, const Int8Ranges* ranges,
-                         int threads, std::unique_ptr<Vgg16Graph>& out) noexcept {
+                         int threads, std::unique_ptr<Vgg16Graph>& out, ConvAlgorithm algorithm,
+                         winograd::KernelChoice kernel) noexcept {
+  std::unique_ptr<Impl> impl;
+  const Status st = build_graph(convs, nullptr, precision, ranges, threads, algorithm, kernel, impl);
+  if (st) out.reset(new Vgg16Graph(std::move(impl)));
+  return st;
+}
+
+Status Vgg16Graph::build(std::vector<VggConv>&& convs, GraphPrecision precision, const Int8Ranges* ranges,
+                         int threads, std::unique_ptr<Vgg16Graph>& out, ConvAlgorithm algorithm,
+                         winograd::KernelChoice kernel) noexcept {
+  std::unique_ptr<Impl> impl;
+  const Status st = build_graph(convs, &convs, precision, ranges, threads, algorithm, kernel, impl);
+  if (st) out.reset(new Vgg16Graph(std::move(impl)));
+  return st;
+}
+
+namespace {
+Status build_graph(const std::vector<VggConv>& convs, std::vector<VggConv>* release, GraphPrecision precision,
+                   const Int8Ranges* ranges, int threads, ConvAlgorithm algorithm, winograd::KernelChoice kernel,
+                   std::unique_ptr<Vgg16Graph::Impl>& out) noexcept {
   if (convs.size() != kVggConvCount)
     return Status::Error(StatusCode::bad_trunk, "the oneDNN graph needs VGG16's 13 convolutions, got %zu", convs.size());
   const CpuCapabilities cpu = cpu_capabilities();
@@ -363,24 +500,38 @@ Status Vgg16Graph::build(const std::vector<VggConv>& convs, GraphPrecision preci
                          cpu.isa.c_str());
   if (precision == GraphPrecision::int8 && ranges == nullptr)
     return Status::Error(StatusCode::unsupported, "int8 needs calibration ranges");
+  if (algorithm != ConvAlgorithm::direct && precision != GraphPrecision::fp32)
+    return Status::Error(StatusCode::unsupported, "the %s convolution runs fp32 only, not %s",
+                         conv_algorithm_name(algorithm), graph_precision_name(precision));
+  const winograd::Kernels* kernels = nullptr;
+  if (algorithm == ConvAlgorithm::winograd) {
+    kernels = winograd::winograd_kernels(kernel);
+    if (kernels == nullptr)
+      return Status::Error(StatusCode::unsupported, "this CPU cannot run the requested Winograd kernel");
+  }
   try {
     set_openmp_threads(threads);  // some kernels choose their blocking from the thread count at creation
-    auto impl = std::make_unique<Impl>();
+    auto impl = std::make_unique<Vgg16Graph::Impl>();
     impl->precision = precision;
+    impl->algorithm = algorithm;
+    impl->kernels = kernels;
     impl->cpu = cpu;
     impl->threads = threads;
-    impl->build(convs, ranges);
-    out.reset(new Vgg16Graph(std::move(impl)));
+    impl->team = threads > 0 ? threads : openmp_max_threads();
+    impl->build(convs, ranges, release);
+    out = std::move(impl);
     return Status::Ok();
   } catch (const dnnl::error& e) {
-    return Status::Error(StatusCode::unsupported, "oneDNN cannot build the %s trunk on %s: %s (status %d)",
-                         graph_precision_name(precision), cpu.isa.c_str(), e.what(), static_cast<int>(e.status));
+    return Status::Error(StatusCode::unsupported, "oneDNN cannot build the %s %s trunk on %s: %s (status %d)",
+                         graph_precision_name(precision), conv_algorithm_name(algorithm), cpu.isa.c_str(), e.what(),
+                         static_cast<int>(e.status));
   } catch (const std::bad_alloc&) {
     return Status::Error(StatusCode::internal, "out of memory building the oneDNN trunk");
   } catch (const std::exception& e) {
     return Status::Error(StatusCode::internal, "building the oneDNN trunk: %s", e.what());
   }
 }
+}  // namespace
 
 float* Vgg16Graph::input() noexcept { return static_cast<float*>(impl_->input_buffer.data); }
 
@@ -392,8 +543,8 @@ Status Vgg16Graph::run(float* features) noexcept {
 }
 
 Status Vgg16Graph::run_observed(float* features, ActivationObserver& observer) noexcept {
-  if (impl_->precision != GraphPrecision::fp32)
-    return Status::Error(StatusCode::invalid_argument, "calibration runs the fp32 graph");
+  if (impl_->precision != GraphPrecision::fp32 || impl_->algorithm != ConvAlgorithm::direct)
+    return Status::Error(StatusCode::invalid_argument, "calibration runs the fp32 direct graph");
   if (features == nullptr) return Status::Error(StatusCode::invalid_argument, "features is null");
   if (dnnl_memory_set_data_handle_v2(impl_->output_mem.get(), features, nullptr) != dnnl_success)
     return Status::Error(StatusCode::internal, "oneDNN rejected the feature buffer");
@@ -405,13 +556,20 @@ Status Vgg16Graph::run_observed(float* features, ActivationObserver& observer) n
 }
 
 GraphPrecision Vgg16Graph::precision() const noexcept { return impl_->precision; }
+ConvAlgorithm Vgg16Graph::algorithm() const noexcept { return impl_->algorithm; }
+const char* Vgg16Graph::winograd_kernel() const noexcept { return impl_->kernels ? impl_->kernels->name : ""; }
 const std::string& Vgg16Graph::isa() const noexcept { return impl_->cpu.isa; }
 int Vgg16Graph::primitive_count() const noexcept { return static_cast<int>(impl_->steps.size()); }
+int Vgg16Graph::executions_per_run() const noexcept {
+  int n = 0;
+  for (const Step& s : impl_->steps) n += s.winograd ? s.winograd->matmul_calls() : 1;
+  return n;
+}
 int Vgg16Graph::layout_reorders() const noexcept { return impl_->layout_reorders; }
 
 std::string Vgg16Graph::describe() const {
   std::ostringstream os;
-  os << graph_precision_name(impl_->precision) << " on " << impl_->cpu.isa << ", " << impl_->steps.size()
+  os << graph_precision_name(impl_->precision) << " " << conv_algorithm_name(impl_->algorithm) << " on " << impl_->cpu.isa << ", " << impl_->steps.size()
      << " primitives, " << impl_->layout_reorders << " layout reorders between layers\n";
   for (const Step& s : impl_->steps) os << "  " << s.name << ": " << s.impl << "\n";
   return os.str();
