@@ -151,6 +151,7 @@ py::dict encoder_dict(const h2rat::EncoderInfo& info, const std::string& model_p
   d["model"] = model_path;
   d["backend"] = h2rat::backend_name(info.backend);
   d["precision"] = h2rat::precision_name(info.precision);
+  d["algorithm"] = h2rat::algorithm_name(info.algorithm);
   d["isa"] = info.isa;
   d["trunk"] = info.trunk_path;
   d["trunk_sha256"] = info.trunk_sha256;
@@ -219,13 +220,15 @@ std::optional<EntityLabels> entity_labels(const py::handle& obj, const h2rat::Mo
 // against the model.
 std::unique_ptr<h2rat::FrameEncoder> open_trunk(const h2rat::Model& model, const std::string& trunk,
                                                 const std::string& backend, const std::string& precision,
-                                                int threads, bool allow_trunk_mismatch) {
+                                                const std::string& algorithm, int threads,
+                                                bool allow_trunk_mismatch) {
   if (threads < 0)
     throw StatusError(h2rat::StatusCode::invalid_argument, "threads must be >= 0 (0 = all cores)");
   h2rat_cli::EncoderFlags flags;
   flags.trunk = trunk;
   flags.backend = backend;
   flags.precision = precision;
+  flags.algorithm = algorithm;
   flags.threads = threads;
   std::unique_ptr<h2rat::FrameEncoder> encoder;
   check(h2rat_cli::open_encoder(flags, encoder), "cannot open the trunk");
@@ -246,7 +249,7 @@ struct Frame {
 class Engine {
  public:
   Engine(const py::object& model, const py::object& trunk, const std::string& backend, const std::string& precision,
-         int threads, int border, bool allow_trunk_mismatch)
+         int threads, int border, bool allow_trunk_mismatch, const std::string& algorithm)
       : border_(border) {
     check_border(border);
     const std::string given_model = optional_path(model), given_trunk = optional_path(trunk);
@@ -258,7 +261,7 @@ class Engine {
     blank_ = std::make_unique<h2rat::EncodedFrame>(model_);
     std::fill(features_.begin(), features_.end(), 0.f);
     check(workspace_->encode(features_.data(), features_.size(), *blank_));
-    encoder_ = open_trunk(*model_, given_trunk, backend, precision, threads, allow_trunk_mismatch);
+    encoder_ = open_trunk(*model_, given_trunk, backend, precision, algorithm, threads, allow_trunk_mismatch);
   }
 
   std::unique_ptr<Frame> encode(const py::handle& image, const py::handle& region_entity) {
@@ -344,7 +347,7 @@ class Engine {
 class Monitor {
  public:
   Monitor(const py::object& model, const py::object& trunk, const std::string& backend, const std::string& precision,
-          int threads, int border, bool allow_trunk_mismatch) {
+          int threads, int border, bool allow_trunk_mismatch, const std::string& algorithm) {
     check_border(border);
     const std::string given_model = optional_path(model), given_trunk = optional_path(trunk);
     py::gil_scoped_release release;
@@ -353,7 +356,7 @@ class Monitor {
     h2rat::MonitorOptions options;
     options.allow_trunk_mismatch = allow_trunk_mismatch;
     options.assess.border = border;
-    check(h2rat::Monitor::open(model_, open_trunk(*model_, given_trunk, backend, precision, threads,
+    check(h2rat::Monitor::open(model_, open_trunk(*model_, given_trunk, backend, precision, algorithm, threads,
                                                   allow_trunk_mismatch),
                                options, monitor_));
   }
@@ -416,13 +419,14 @@ class Monitor {
 constexpr const char* kEngineDoc = R"doc(The H2R-AT engine: a model, the VGG16 trunk and a workspace.
 
 Engine(model=None, trunk=None, backend="auto", precision="auto", threads=0, border=-1,
-       allow_trunk_mismatch=False)
+       allow_trunk_mismatch=False, algorithm="auto")
 
 model   the H2R-AT model file; None: the search of h2rat_infer ($H2RAT_MODEL if set, else
         models/h2rat-jaco.safetensors here, in the source tree, then in the install prefix).
 trunk   the VGG16 trunk ONNX; None: $H2RAT_TRUNK, then third_party_weights/ here, in the source tree and in
         the install prefix (third_party_weights/get-vgg16-trunk.sh makes it).
-backend "auto", "opencv" or "onednn"; precision "auto", "fp32", "bf16" or "int8"; threads 0 = all cores.
+backend "auto", "opencv" or "onednn"; precision "auto", "fp32", "bf16" or "int8"; threads 0 = all cores;
+algorithm "auto", "direct" or "winograd" (the trunk's convolutions, as h2rat_infer --algorithm).
 border  ring of edge regions to suppress (0 = off, -1 = the model's default).
 allow_trunk_mismatch  run even with a trunk the model was not trained on (the answers are then meaningless).
 
@@ -444,7 +448,7 @@ constexpr const char* kMonitorDoc = R"doc(The engine inside a control loop (h2ra
 keeps the newest pushed frame encoded, so assess() costs only the reminder path (microseconds).
 
 Monitor(model=None, trunk=None, backend="auto", precision="auto", threads=0, border=-1,
-        allow_trunk_mismatch=False): the model and trunk are found as by Engine.
+        allow_trunk_mismatch=False, algorithm="auto"): the model and trunk are found as by Engine.
 
 push_frame(image, t)   copies the frame (as Engine.assess takes it) into the pending slot; t is your timestamp.
 assess(reminder)       answers on the newest frame whose encoding had finished: the dict of Engine.assess plus
@@ -497,10 +501,11 @@ camera frame encoded in a background thread. Errors raise h2rat.Error, whose .co
       });
 
   py::class_<Engine>(m, "Engine", kEngineDoc)
-      .def(py::init<const py::object&, const py::object&, const std::string&, const std::string&, int, int, bool>(),
+      .def(py::init<const py::object&, const py::object&, const std::string&, const std::string&, int, int, bool,
+                    const std::string&>(),
            py::arg("model") = py::none(), py::arg("trunk") = py::none(), py::arg("backend") = "auto",
            py::arg("precision") = "auto", py::arg("threads") = 0, py::arg("border") = -1,
-           py::arg("allow_trunk_mismatch") = false)
+           py::arg("allow_trunk_mismatch") = false, py::arg("algorithm") = "auto")
       .def("encode", &Engine::encode, py::arg("image"), py::arg("region_entity") = py::none(),
            "encode(image, region_entity=None) -> EncodedFrame: runs the trunk and the head's frame half once (the "
            "GIL is released); image as for assess(). region_entity: 196 ints (region row * 14 + col), each -1 or "
@@ -512,15 +517,16 @@ camera frame encoded in a background thread. Errors raise h2rat.Error, whose .co
       .def_property_readonly("corrections", [](const Engine& e) { return e.model().corrections(); },
                              "The model's corrections (the names assess() may return as \"correction\")")
       .def_property_readonly("info", &Engine::info,
-                             "{\"model\", \"backend\", \"precision\", \"isa\", \"trunk\", \"trunk_sha256\"}: what runs")
+                             "{\"model\", \"backend\", \"precision\", \"algorithm\", \"isa\", \"trunk\", \"trunk_sha256\"}: what runs")
       .def_property_readonly("model_path", &Engine::model_path, "The model file loaded")
       .def_property_readonly("border", &Engine::border, "The default border ring (-1 = the model's)");
 
   py::class_<Monitor>(m, "Monitor", kMonitorDoc)
-      .def(py::init<const py::object&, const py::object&, const std::string&, const std::string&, int, int, bool>(),
+      .def(py::init<const py::object&, const py::object&, const std::string&, const std::string&, int, int, bool,
+                    const std::string&>(),
            py::arg("model") = py::none(), py::arg("trunk") = py::none(), py::arg("backend") = "auto",
            py::arg("precision") = "auto", py::arg("threads") = 0, py::arg("border") = -1,
-           py::arg("allow_trunk_mismatch") = false)
+           py::arg("allow_trunk_mismatch") = false, py::arg("algorithm") = "auto")
       .def("push_frame", &Monitor::push_frame, py::arg("image"), py::arg("t"), py::arg("region_entity") = py::none(),
            "push_frame(image, t, region_entity=None): copies the frame into the pending slot (a frame still "
            "pending is dropped); t is the caller's timestamp, reported back in assess()[\"frame\"][\"timestamp\"]; "

@@ -2,8 +2,8 @@
 // answers each reminder, in microseconds, on the frame whose encoding had finished when the reminder came.
 //
 //   h2rat_ros [_image_topic:=/camera/image_raw] [_reminder_topic:=/h2rat/reminder] [_model:=FILE] [_trunk:=FILE]
-//             [_backend:=auto] [_precision:=auto] [_threads:=0] [_border:=-1] [_allow_trunk_mismatch:=false]
-//             [_frame_timeout:=10.0]
+//             [_backend:=auto] [_precision:=auto] [_algorithm:=auto] [_threads:=0] [_border:=-1]
+//             [_allow_trunk_mismatch:=false] [_frame_timeout:=10.0]
 //
 // Subscribes ~image_topic (sensor_msgs/Image: bgr8, rgb8, mono8) and ~reminder_topic (std_msgs/String);
 // publishes /h2rat/assessment (std_msgs/String: h2rat_infer's --json object plus "reminder" and "frame", the
@@ -48,7 +48,7 @@ struct PushedFrame {
 struct Params {
   std::string image_topic = "/camera/image_raw", reminder_topic = "/h2rat/reminder";
   std::string assessment_topic = "/h2rat/assessment", overlay_topic = "/h2rat/overlay";
-  std::string model, trunk, backend = "auto", precision = "auto";
+  std::string model, trunk, backend = "auto", precision = "auto", algorithm = "auto";
   int threads = 0, border = -1;
   bool allow_trunk_mismatch = false;
   double frame_timeout = 10.0;  // seconds a reminder waits for the first frame's encoding
@@ -64,6 +64,7 @@ Params read_params(const ros::NodeHandle& pnh) {
   pnh.param("trunk", p.trunk, p.trunk);
   pnh.param("backend", p.backend, p.backend);
   pnh.param("precision", p.precision, p.precision);
+  pnh.param("algorithm", p.algorithm, p.algorithm);
   pnh.param("threads", p.threads, p.threads);
   pnh.param("border", p.border, p.border);
   pnh.param("allow_trunk_mismatch", p.allow_trunk_mismatch, p.allow_trunk_mismatch);
@@ -97,6 +98,7 @@ class Node {
     flags.trunk = p_.trunk;
     flags.backend = p_.backend;
     flags.precision = p_.precision;
+    flags.algorithm = p_.algorithm;
     flags.threads = p_.threads;
     std::unique_ptr<h2rat::FrameEncoder> encoder;
     if (h2rat::Status s = h2rat_cli::open_encoder(flags, encoder); !s) {
@@ -111,9 +113,9 @@ class Node {
       return false;
     }
     const h2rat::EncoderInfo& info = monitor_->encoder_info();
-    ROS_INFO("h2rat_ros: model %s, trunk %s (%s %s, %s); frames from %s, reminders from %s, answers on %s",
+    ROS_INFO("h2rat_ros: model %s, trunk %s (%s %s %s, %s); frames from %s, reminders from %s, answers on %s",
              path.c_str(), info.trunk_path.c_str(), h2rat::backend_name(info.backend),
-             h2rat::precision_name(info.precision), info.isa.c_str(), nh.resolveName(p_.image_topic).c_str(),
+             h2rat::precision_name(info.precision), h2rat::algorithm_name(info.algorithm), info.isa.c_str(), nh.resolveName(p_.image_topic).c_str(),
              nh.resolveName(p_.reminder_topic).c_str(), nh.resolveName(p_.assessment_topic).c_str());
     assessment_pub_ = nh.advertise<std_msgs::String>(p_.assessment_topic, 10);
     if (!p_.overlay_topic.empty()) overlay_pub_ = nh.advertise<sensor_msgs::Image>(p_.overlay_topic, 1);

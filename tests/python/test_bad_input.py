@@ -58,6 +58,7 @@ def test_trunk_the_model_was_not_trained_on(h2rat):
 @pytest.mark.parametrize("kwargs, match", [
     ({"backend": "cuda"}, "unknown backend 'cuda'"),
     ({"precision": "fp8"}, "unknown precision 'fp8'"),
+    ({"algorithm": "fft"}, "unknown algorithm 'fft'"),
     ({"threads": -1}, "threads must be >= 0"),
     ({"border": 9}, r"border 9 is outside \[-1, 6\]"),
 ])

@@ -34,7 +34,7 @@ def assert_same_answer(py, cli, tolerance=TOLERANCE):
     for a, b in zip(py["focus"], cli["focus"]):
         assert (a["row"], a["col"], a["box"]) == (b["row"], b["col"], b["box"])
         assert a["weight"] == pytest.approx(b["weight"], abs=tolerance)
-    for key in ("correction", "tokens", "unknown_words", "backend", "precision", "isa"):
+    for key in ("correction", "tokens", "unknown_words", "backend", "precision", "algorithm", "isa"):
         assert py[key] == cli[key], key
     assert set(py["timing_ms"]) == set(cli["timing_ms"]) == {"encode", "assess"}
 

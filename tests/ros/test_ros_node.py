@@ -207,7 +207,7 @@ def assert_same(answer, cli):
     assert len(answer["attention"]) == 196
     assert max(abs(a - b) for a, b in zip(answer["attention"], cli["attention"])) <= TOLERANCE
     assert [(f["row"], f["col"]) for f in answer["focus"]] == [(f["row"], f["col"]) for f in cli["focus"]]
-    for key in ("correction", "tokens", "unknown_words", "backend", "precision", "isa"):
+    for key in ("correction", "tokens", "unknown_words", "backend", "precision", "algorithm", "isa"):
         assert answer[key] == cli[key], key
 
 
