@@ -1,6 +1,7 @@
 """The module answers as h2rat_infer --json does, on the committed simulator frames (same keys, probabilities
 and attention within 1e-5), whatever the way the frame is given (image, EncodedFrame, strided view, Monitor)."""
 import ast
+import json
 import os
 import re
 import subprocess
@@ -12,7 +13,7 @@ import cv2
 import numpy as np
 import pytest
 
-from conftest import FRAMES, ROOT, infer_batch, infer_json, regression_cases
+from conftest import FRAMES, ROOT, THREADS, infer_batch, infer_json, regression_cases, run_infer
 
 TOLERANCE = 1e-5
 README_FRAME = FRAMES / "K-P1-0000001001.png"
@@ -124,8 +125,6 @@ def test_bytes_reminder_and_border(engine):
     image = cv2.imread(str(README_FRAME))
     as_str = engine.assess(image, README_REMINDER)
     assert engine.assess(image, README_REMINDER.encode())["probabilities"] == as_str["probabilities"]
-    from conftest import run_infer
-    import json
     for border in (0, 3):
         cli = json.loads(run_infer("--image", str(README_FRAME), "--reminder", README_REMINDER, "--json",
                                    "--border", str(border)))
@@ -133,7 +132,6 @@ def test_bytes_reminder_and_border(engine):
 
 
 def test_monitor_answers_on_the_pushed_frame(h2rat, engine):
-    from conftest import THREADS
     image = cv2.imread(str(README_FRAME))
     monitor = h2rat.Monitor(threads=THREADS)
     with pytest.raises(h2rat.Error, match="no frame has been encoded yet"):
@@ -201,7 +199,6 @@ def test_region_entity_labels_give_a_correction(engine, h2rat):
     assert engine.assess(image, README_REMINDER, region_entity=np.array(only_focus))["correction"] == answer["correction"]
     frame = engine.encode(image, region_entity=everywhere)
     assert engine.assess(frame, README_REMINDER)["correction"] == answer["correction"]
-    from conftest import THREADS
     monitor = h2rat.Monitor(threads=THREADS)
     monitor.push_frame(image, 0.0, region_entity=everywhere)
     assert monitor.wait_for_encoded(1, timeout=300)
