@@ -150,17 +150,18 @@ def test_monitor_answers_on_the_pushed_frame(h2rat, engine):
 
 
 def test_gil_released_while_encoding(engine):
-    """While one thread encodes, another keeps running Python code: were the GIL held for the whole encode
-    (tens of milliseconds at least), this loop would get through about one iteration."""
+    """While one thread encodes, another keeps running Python code: were the GIL held for the whole encode,
+    this loop (each turn gives the GIL away and takes it back) would get through about one turn; released, it
+    gets through thousands in the milliseconds a VGG16 encode takes even on the fastest machine."""
     image = cv2.imread(str(README_FRAME))
     worker = threading.Thread(target=engine.encode, args=(image,))
     ticks = 0
     worker.start()
     while worker.is_alive():
         ticks += 1
-        time.sleep(0.001)
+        time.sleep(0)
     worker.join()
-    assert ticks >= 5, f"only {ticks} iterations of the other thread ran while the frame was encoded"
+    assert ticks >= 50, f"only {ticks} turns of the other thread ran while the frame was encoded"
 
 
 def test_concurrent_callers_get_the_right_answers(engine):
