@@ -5,13 +5,17 @@
 // because the targets are medians and a shared machine's preemptions inflate means.
 //
 //   build-perf/bench/reminder_bench --model M.safetensors [--features F.f32] [--reminder "..."] [--json]
-//                                   [any --benchmark_* flag]
+//                                   [--recurrent fp32|fp16|bf16|int8|auto] [any --benchmark_* flag]
 //
 // --features: kFeatureCount float32 values (region-major pool5, as h2rat_infer --dump-features writes them
 // or bench/reminder_peers.py writes them for both engines); default: seeded random ReLU features.
 // Benchmarks:
-//   Assess            Workspace::assess, the public path, with the kernel this CPU gets (kernel in context)
-//   Lstm/<kernel>     nn::run_lstm on the reminder's ids, avx2 and generic
+//   Assess            Workspace::assess, the public path, with the kernel this CPU gets (kernel in context) and
+//                     W_hh in the --recurrent form (default auto; the one it resolved to is `recurrent` in context)
+//   Assess/<form>     the same with W_hh in fp32, fp16, bf16 and int8 (a model loaded in each form)
+//   Lstm/<kernel>/<form> nn::run_lstm on the reminder's ids, every kernel this CPU has (avx512, avx2, generic)
+//                     and every form
+//   Lstm/<kernel>     the same in fp32 (the name the peers script reads for the split below)
 //   LstmWords/<kernel>/<n> the same on the first n = 1, 2 words (no W_hh product yet: see LstmWords)
 //   Attention/<kernel> both attention layers and the answer softmax
 //   Encode            Workspace::encode (the frame half: V and W_I V; per frame, not per reminder)
@@ -43,15 +47,26 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-struct Setup {
+// A model loaded with one form of W_hh, with its workspace and the frame encoded for it.
+struct Variant {
   std::shared_ptr<const h2rat::Model> model;
+  std::unique_ptr<h2rat::Workspace> workspace;
+  std::unique_ptr<h2rat::EncodedFrame> frame;
+};
+
+struct Setup {
+  std::shared_ptr<const h2rat::Model> model;  // the --recurrent one (Assess)
   std::unique_ptr<h2rat::Workspace> workspace;
   std::unique_ptr<h2rat::EncodedFrame> frame;
   std::vector<float> features;
   std::string reminder;
   std::vector<std::int32_t> ids;
+  std::vector<std::pair<h2rat::Recurrent, Variant>> forms;  // fp32, fp16, bf16, int8
 };
 Setup g;
+
+constexpr h2rat::Recurrent kForms[] = {h2rat::Recurrent::fp32, h2rat::Recurrent::fp16, h2rat::Recurrent::bf16,
+                                      h2rat::Recurrent::int8};
 
 // This thread's CPU time: on a shared machine a call preempted half-way counts its wait in wall time but
 // not here, so the CPU-time median is the fairer figure when the load is high (both are reported).
@@ -115,7 +130,7 @@ int recurrent_passes(int tokens) {
   return std::max(0, tokens - (table ? 2 : 1));
 }
 
-Cost reminder_cost(const h2rat::ModelDims& m, int tokens) {
+Cost reminder_cost(const h2rat::ModelDims& m, int tokens, double pass_bytes) {
   const double d = m.hidden_dim, k = m.attention_dim, T = tokens, R = h2rat::kNumRegions;
   const double passes = recurrent_passes(tokens);
   const double steps = g.model->impl().weights.first_word.size() > 0 ? T - 1 : T;  // element-wise steps
@@ -127,7 +142,7 @@ Cost reminder_cost(const h2rat::ModelDims& m, int tokens) {
     c.transcendentals += R * k + R;
   }
   c.flops += 2 * 4 * d;
-  c.recurrent_bytes = passes * 4 * d * d * 4;
+  c.recurrent_bytes = passes * pass_bytes;
   c.weight_bytes = c.recurrent_bytes + (T - 1) * 4 * d * 8 /* P columns, double */ + 6 * d * 8 /* first word */ +
                    2 * (k * d + 2 * k) * 4 + 4 * d * 4;
   c.frame_bytes = (d * R + 2 * k * R) * 4;
@@ -146,27 +161,37 @@ void add_cost_counters(benchmark::State& state, const Cost& c, double seconds_pe
 
 // ---- benchmarks --------------------------------------------------------------------------------------------
 
-void Assess(benchmark::State& state) {
+double pass_bytes(const h2rat::Model& model) { return h2rat::nn::recurrent_pass_bytes(model.impl().weights); }
+
+void time_assess(benchmark::State& state, const h2rat::Model& model, h2rat::Workspace& workspace,
+                 const h2rat::EncodedFrame& frame) {
   h2rat::Assessment a;
   Latencies lat;
   for (auto _ : state) {
     lat.start();
-    const h2rat::Status s = g.workspace->assess(*g.frame, g.reminder, a);
+    const h2rat::Status s = workspace.assess(frame, g.reminder, a);
     lat.stop();
     if (!s) state.SkipWithError(s.message());
     benchmark::DoNotOptimize(a.probabilities.data());
   }
   lat.report(state);
-  add_cost_counters(state, reminder_cost(g.model->dims(), a.token_count),
+  add_cost_counters(state, reminder_cost(model.dims(), a.token_count, pass_bytes(model)),
                     state.counters["median_us"] * 1e-6);
   state.counters["tokens"] = a.token_count;
+  state.counters["recurrent_pass_bytes"] = pass_bytes(model);
 }
 
-h2rat::nn::Weights weights_with(h2rat::nn::Kernel kernel) {
-  h2rat::nn::Weights w = g.model->impl().weights;
+void Assess(benchmark::State& state) { time_assess(state, *g.model, *g.workspace, *g.frame); }
+
+void AssessForm(benchmark::State& state, const Variant& v) { time_assess(state, *v.model, *v.workspace, *v.frame); }
+
+h2rat::nn::Weights weights_with(h2rat::nn::Kernel kernel, const h2rat::Model& model) {
+  h2rat::nn::Weights w = model.impl().weights;
   w.kernel = kernel;
   return w;
 }
+
+const h2rat::Model& fp32_model() { return *g.forms.front().second.model; }
 
 // Times the LSTM alone on the first `words` words of the reminder (its median goes to the counters).
 void time_lstm(benchmark::State& state, const h2rat::nn::Weights& w, int words) {
@@ -186,14 +211,14 @@ void time_lstm(benchmark::State& state, const h2rat::nn::Weights& w, int words) 
 // add one element-wise step (the second word's W_hh h_1 is in the table); without it, one word is one
 // element-wise step. From these the script splits Lstm into W_hh products and element-wise work.
 void LstmWords(benchmark::State& state, h2rat::nn::Kernel kernel, int words) {
-  time_lstm(state, weights_with(kernel), std::min(words, static_cast<int>(g.ids.size())));
+  time_lstm(state, weights_with(kernel, fp32_model()), std::min(words, static_cast<int>(g.ids.size())));
 }
 
-void Lstm(benchmark::State& state, h2rat::nn::Kernel kernel) {
-  const h2rat::nn::Weights w = weights_with(kernel);
+void Lstm(benchmark::State& state, h2rat::nn::Kernel kernel, const h2rat::Model& model) {
+  const h2rat::nn::Weights w = weights_with(kernel, model);
   const int tokens = static_cast<int>(g.ids.size());
   time_lstm(state, w, tokens);
-  const Cost c = reminder_cost(w.dims, tokens);
+  const Cost c = reminder_cost(w.dims, tokens, h2rat::nn::recurrent_pass_bytes(w));
   state.counters["recurrent_passes"] = recurrent_passes(tokens);
   const double seconds = state.counters["median_us"] * 1e-6;
   state.counters["recurrent_bytes"] = c.recurrent_bytes;
@@ -201,7 +226,7 @@ void Lstm(benchmark::State& state, h2rat::nn::Kernel kernel) {
 }
 
 void Attention(benchmark::State& state, h2rat::nn::Kernel kernel) {
-  const h2rat::nn::Weights w = weights_with(kernel);
+  const h2rat::nn::Weights w = weights_with(kernel, fp32_model());
   h2rat::nn::Scratch s;
   s.resize(w.dims);
   h2rat::nn::run_lstm(w, g.ids.data(), static_cast<int>(g.ids.size()), s);
@@ -285,6 +310,7 @@ std::vector<float> load_or_make_features(const std::string& path) {
 int main(int argc, char** argv) {
   // Our flags first (Google Benchmark keeps the --benchmark_* ones).
   std::string model_path, features_path, reminder = "the gripper is too high, lower the arm a bit";
+  h2rat::Recurrent recurrent = h2rat::Recurrent::automatic;
   bool json = false;
   std::vector<char*> rest{argv[0]};
   for (int i = 1; i < argc; ++i) {
@@ -297,9 +323,14 @@ int main(int argc, char** argv) {
     else if (a == "--features") features_path = value();
     else if (a == "--reminder") reminder = value();
     else if (a == "--json") json = true;
+    else if (a == "--recurrent") {
+      const std::string name = value();
+      if (!h2rat::parse_recurrent(name, recurrent))
+        return std::fprintf(stderr, "--recurrent: fp32, fp16, bf16, int8 or auto, not '%s'\n", name.c_str()), 2;
+    }
     else if (a == "--help" || a == "-h") {
       std::printf("reminder_bench --model M.safetensors [--features F.f32] [--reminder TEXT] [--json] "
-                  "[--benchmark_*]\n");
+                  "[--recurrent fp32|fp16|bf16|int8|auto] [--benchmark_*]\n");
       return 0;
     } else rest.push_back(argv[i]);
   }
@@ -310,7 +341,9 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&bargc, rest.data());
   if (benchmark::ReportUnrecognizedArguments(bargc, rest.data())) return 2;
 
-  if (h2rat::Status s = h2rat::Model::load(model_path, g.model); !s)
+  h2rat::LoadOptions options;
+  options.recurrent = recurrent;
+  if (h2rat::Status s = h2rat::Model::load(model_path, g.model, options); !s)
     return std::fprintf(stderr, "%s\n", s.message()), 4;
   g.features = load_or_make_features(features_path);
   g.reminder = reminder;
@@ -318,6 +351,17 @@ int main(int argc, char** argv) {
   g.frame = std::make_unique<h2rat::EncodedFrame>(g.model);
   if (h2rat::Status s = g.workspace->encode(g.features.data(), g.features.size(), *g.frame); !s)
     return std::fprintf(stderr, "%s\n", s.message()), 5;
+  for (h2rat::Recurrent form : kForms) {
+    Variant v;
+    options.recurrent = form;
+    if (h2rat::Status s = h2rat::Model::load(model_path, v.model, options); !s)
+      return std::fprintf(stderr, "%s\n", s.message()), 4;
+    v.workspace = std::make_unique<h2rat::Workspace>(v.model);
+    v.frame = std::make_unique<h2rat::EncodedFrame>(v.model);
+    if (h2rat::Status s = v.workspace->encode(g.features.data(), g.features.size(), *v.frame); !s)
+      return std::fprintf(stderr, "%s\n", s.message()), 5;
+    g.forms.emplace_back(form, std::move(v));
+  }
   h2rat::Assessment a;
   if (h2rat::Status s = g.workspace->assess(*g.frame, g.reminder, a); !s)
     return std::fprintf(stderr, "%s\n", s.message()), 5;
@@ -325,11 +369,17 @@ int main(int argc, char** argv) {
 
   const h2rat::bench::Machine machine = h2rat::bench::describe_machine();
   const h2rat::ModelDims& d = g.model->dims();
-  const Cost cost = reminder_cost(d, a.token_count);
+  const Cost cost = reminder_cost(d, a.token_count, pass_bytes(*g.model));
   benchmark::AddCustomContext("cpu", machine.cpu);
   benchmark::AddCustomContext("simd", machine.simd);
   benchmark::AddCustomContext("load_average_1min", std::to_string(machine.load_average));
   benchmark::AddCustomContext("kernel", h2rat::nn::kernel_name(g.model->impl().weights.kernel));
+  benchmark::AddCustomContext("recurrent_asked", h2rat::recurrent_name(recurrent));
+  benchmark::AddCustomContext("recurrent", h2rat::recurrent_name(g.model->recurrent()));
+  benchmark::AddCustomContext("recurrent_choice", g.model->recurrent_choice());
+  for (const auto& [form, v] : g.forms)
+    benchmark::AddCustomContext(std::string("recurrent_pass_bytes_") + h2rat::recurrent_name(form),
+                                std::to_string(pass_bytes(*v.model)));
   benchmark::AddCustomContext("model", model_path);
   char dims[128];
   std::snprintf(dims, sizeof(dims), "vocab %d, embed %d, hidden %d, attention %d", d.vocab_size, d.embed_dim,
@@ -346,27 +396,43 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("token_ids", ids);
   benchmark::AddCustomContext("flops_per_reminder", std::to_string(cost.flops));
   benchmark::AddCustomContext("weight_bytes_per_reminder", std::to_string(cost.weight_bytes));
-  benchmark::AddCustomContext("recurrent_weight_bytes", std::to_string(4.0 * 4 * d.hidden_dim * d.hidden_dim));
+  benchmark::AddCustomContext("recurrent_weight_bytes", std::to_string(pass_bytes(*g.model)));
   benchmark::AddCustomContext("recurrent_passes", std::to_string(recurrent_passes(a.token_count)));
   benchmark::AddCustomContext("first_word_table", g.model->impl().weights.first_word.size() > 0 ? "yes" : "no");
 
   using h2rat::nn::Kernel;
   benchmark::RegisterBenchmark("Assess", Assess)->MinTime(1.0);
-  for (Kernel k : {Kernel::avx2, Kernel::generic}) {
-    if (k == Kernel::avx2 && h2rat::nn::cpu_kernel() != Kernel::avx2) continue;
-    benchmark::RegisterBenchmark((std::string("Lstm/") + h2rat::nn::kernel_name(k)).c_str(),
-                                 [k](benchmark::State& s) { Lstm(s, k); })->MinTime(0.5);
+  for (const auto& [form, v] : g.forms) {
+    const Variant* variant = &v;
+    benchmark::RegisterBenchmark((std::string("Assess/") + h2rat::recurrent_name(form)).c_str(),
+                                 [variant](benchmark::State& s) { AssessForm(s, *variant); })->MinTime(0.5);
+  }
+  for (Kernel k : {Kernel::avx512, Kernel::avx2, Kernel::generic}) {
+    if (!h2rat::nn::cpu_supports(k)) continue;
+    const std::string kname = h2rat::nn::kernel_name(k);
+    for (const auto& [form, v] : g.forms) {
+      const h2rat::Model* model = v.model.get();
+      const std::string name = form == h2rat::Recurrent::fp32 ? "Lstm/" + kname
+                                                             : "Lstm/" + kname + "/" + h2rat::recurrent_name(form);
+      benchmark::RegisterBenchmark(name.c_str(), [k, model](benchmark::State& s) { Lstm(s, k, *model); })->MinTime(0.3);
+    }
     for (int words : {1, 2})
-      benchmark::RegisterBenchmark((std::string("LstmWords/") + h2rat::nn::kernel_name(k) + "/" + std::to_string(words)).c_str(),
+      benchmark::RegisterBenchmark(("LstmWords/" + kname + "/" + std::to_string(words)).c_str(),
                                    [k, words](benchmark::State& s) { LstmWords(s, k, words); })->MinTime(0.3);
-    benchmark::RegisterBenchmark((std::string("Attention/") + h2rat::nn::kernel_name(k)).c_str(),
+    benchmark::RegisterBenchmark(("Attention/" + kname).c_str(),
                                  [k](benchmark::State& s) { Attention(s, k); })->MinTime(0.5);
   }
   benchmark::RegisterBenchmark("Encode", Encode)->MinTime(0.5);
-  const long recurrent_kib = std::max(4L, 16L * d.hidden_dim * d.hidden_dim / 1024);
-  const long path_kib = static_cast<long>((4.0 * 4 * d.hidden_dim * d.hidden_dim + cost.frame_bytes +
-                                           2.0 * 4 * d.attention_dim * d.hidden_dim) / 1024);
-  benchmark::RegisterBenchmark("StreamRead", StreamRead)->Arg(recurrent_kib)->Arg(path_kib)->Arg(256)->MinTime(0.3);
+  // Buffers of each form's W_hh size (the bandwidth its products are compared with) and of everything the path
+  // reads with the chosen form.
+  auto* stream = benchmark::RegisterBenchmark("StreamRead", StreamRead);
+  std::vector<long> sizes;
+  for (const auto& [form, v] : g.forms) sizes.push_back(std::max(4L, static_cast<long>(pass_bytes(*v.model) / 1024)));
+  sizes.push_back(static_cast<long>((pass_bytes(*g.model) + cost.frame_bytes + 2.0 * 4 * d.attention_dim * d.hidden_dim) / 1024));
+  std::sort(sizes.begin(), sizes.end());
+  sizes.erase(std::unique(sizes.begin(), sizes.end()), sizes.end());
+  for (long kib : sizes) stream->Arg(kib);
+  stream->MinTime(0.3);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

@@ -5,6 +5,10 @@
 //   h2rat_eval DIR [--model M.safetensors] [--split test|train|all] [--features TAG | --encode]
 //                  [--backend B --precision P --threads N --trunk T.onnx] [--border-ring R]
 //                  [--plot PR.png] [--json] [--reminders FILE.tsv [--frames-per-reminder N]]
+//                  [--recurrent fp32|fp16|bf16|int8|auto]
+//
+// --recurrent (default auto): the form of the LSTM's recurrent weights; when it is not fp32 every assessment is
+// also made by an fp32 copy of the model and the two are compared (same type, attention L1 over the regions).
 //
 // Features: the cache DIR/features/<tag> made with the model's trunk (the one matching --backend/--precision
 // when given), else the frames are encoded now with the engine's FrameEncoder.
@@ -58,6 +62,7 @@ struct Options {
   int fresh_per_case = 6;
   std::string fresh_dir, simulator;
   bool encode = false, json_out = false, allow_mismatch = false;
+  h2rat::Recurrent recurrent = h2rat::Recurrent::automatic;
 };
 
 int fail(const Status& s) { return h2rat_cli::report_failure("h2rat_eval", s); }
@@ -318,7 +323,13 @@ int run(Options o) {
   if (o.dir.empty())
     if (Status s = render_fresh_frames(o); !s) return fail(s);
   std::shared_ptr<const h2rat::Model> model;
-  if (Status s = h2rat::Model::load(o.model, model); !s) return fail(s);
+  h2rat::LoadOptions load_options;
+  load_options.recurrent = o.recurrent;
+  if (Status s = h2rat::Model::load(o.model, model, load_options); !s) return fail(s);
+  // A compact W_hh is also compared with fp32, pair by pair: the same type? how far does the attention move?
+  std::shared_ptr<const h2rat::Model> model32;
+  if (model->recurrent() != h2rat::Recurrent::fp32)
+    if (Status s = h2rat::Model::load(o.model, model32); !s) return fail(s);
   std::vector<Sample> samples;
   if (Status s = load_index(o.dir, samples); !s) return fail(s);
   std::vector<bool> selected(samples.size());
@@ -355,6 +366,17 @@ int run(Options o) {
   h2rat::Workspace ws(model);
   h2rat::EncodedFrame frame(model);
   h2rat::Assessment a;
+  std::unique_ptr<h2rat::Workspace> ws32;
+  std::unique_ptr<h2rat::EncodedFrame> frame32;
+  if (model32) {
+    ws32 = std::make_unique<h2rat::Workspace>(model32);
+    frame32 = std::make_unique<h2rat::EncodedFrame>(model32);
+  }
+  h2rat::Assessment a32;
+  struct VsFp32 {
+    int assessments = 0, same_type = 0;
+    double attention_l1 = 0, attention_layer1_l1 = 0, mean_l1 = 0, probability = 0;
+  } vs32;
   std::vector<float> features(h2rat::kFeatureCount);
   int skipped = 0;
   std::string first_skip;
@@ -366,6 +388,8 @@ int run(Options o) {
   for (const std::string& f : frame_order) {
     if (Status s = source.features(o.dir, f, features.data()); !s) return fail(s);
     if (Status s = ws.encode(features.data(), features.size(), frame); !s) return fail(s);
+    if (ws32)
+      if (Status s = ws32->encode(features.data(), features.size(), *frame32); !s) return fail(s);
     for (std::size_t k : by_frame[f]) {
       const Sample& s = samples[pairs[k].sample];
       bool usable = true;
@@ -376,6 +400,20 @@ int run(Options o) {
           usable = false;  // e.g. a reminder with no word at all: reported, not scored
           if (first_skip.empty()) first_skip = pairs[k].reminder + ": " + st.message();
           break;
+        }
+        if (ws32 && ws32->assess(*frame32, pairs[k].reminder, a32, opt)) {
+          double l1 = 0, l1_first = 0;
+          for (int r = 0; r < h2rat::kNumRegions; ++r) {
+            l1 += std::fabs(double(a.attention[r]) - a32.attention[r]);
+            l1_first += std::fabs(double(a.attention_layer1[r]) - a32.attention_layer1[r]);
+          }
+          for (int t = 0; t < h2rat::kNumTypes; ++t)
+            vs32.probability = std::max(vs32.probability, std::fabs(double(a.probabilities[t]) - a32.probabilities[t]));
+          ++vs32.assessments;
+          vs32.same_type += a.type == a32.type;
+          vs32.attention_l1 = std::max(vs32.attention_l1, l1);
+          vs32.attention_layer1_l1 = std::max(vs32.attention_layer1_l1, l1_first);
+          vs32.mean_l1 += l1;
         }
         c->confusion.add(s.type, a.type);
         c->attention.add(s.type, s.attention.data(), a.attention.data());
@@ -409,6 +447,15 @@ int run(Options o) {
   bar.finish();
   if (skipped) std::fprintf(stderr, "h2rat_eval: %d pairs not scored (first: %s)\n", skipped, first_skip.c_str());
   const Condition& primary = *primary_condition;
+  json recurrent = {{"ran", h2rat::recurrent_name(model->recurrent())}, {"kernel", h2rat::reminder_kernel()},
+                    {"choice", model->recurrent_choice()}};
+  if (vs32.assessments) {
+    recurrent["vs_fp32"] = {{"assessments", vs32.assessments}, {"same_type", vs32.same_type},
+                            {"max_attention_l1", vs32.attention_l1},
+                            {"max_attention_layer1_l1", vs32.attention_layer1_l1},
+                            {"mean_attention_l1", vs32.mean_l1 / vs32.assessments},
+                            {"max_probability_difference", vs32.probability}};
+  }
   if (!o.figure.empty()) {
     std::vector<FigureRow> rows;
     for (int t = 0; t < h2rat::kNumTypes; ++t)
@@ -447,11 +494,19 @@ int run(Options o) {
     j["split"] = o.split;
     j["features"] = source.describe();
     j["model"] = o.model;
+    j["recurrent"] = recurrent;
     std::printf("%s\n", j.dump(1).c_str());
     return 0;
   }
   std::printf("h2rat_eval %s: split %s, %zu pairs on %zu frames, features from %s, model %s\n", o.dir.c_str(),
               o.split.c_str(), pairs.size() - skipped, frame_order.size(), source.describe().c_str(), o.model.c_str());
+  std::printf("reminder path: %s kernel, recurrent weights %s (%s)\n", h2rat::reminder_kernel(),
+              h2rat::recurrent_name(model->recurrent()), model->recurrent_choice().c_str());
+  if (vs32.assessments)
+    std::printf("  against fp32 on the same %d assessments (both border conditions): same type %d, attention L1 "
+                "max %.3g (layer 1: %.3g), mean %.3g; probabilities max |diff| %.3g\n",
+                vs32.assessments, vs32.same_type, vs32.attention_l1, vs32.attention_layer1_l1,
+                vs32.mean_l1 / vs32.assessments, vs32.probability);
   print_condition("border filter off", off);
   print_condition("border filter on ", on);
   const AttentionSummary u = uniform.overall();
@@ -501,7 +556,9 @@ int main(int argc, char** argv) {
   app.add_option("--simulator", o.simulator, "The h2rat_sim program for fresh frames (default: $H2RAT_SIM, then "
                  "beside h2rat_eval, then PATH)");
   app.add_flag("--allow-trunk-mismatch", o.allow_mismatch, "Evaluate even if the features come from another trunk");
-  app.set_version_flag("--version", std::string("h2rat_eval ") + h2rat::version());
+  h2rat_cli::add_recurrent_flag(app, o.recurrent);
+  app.set_version_flag("--version", std::string("h2rat_eval ") + h2rat::version() +
+                                        h2rat_cli::reminder_path_version(o.recurrent));
   CLI11_PARSE(app, argc, argv);
   if (o.dir.empty() && o.reminders.empty()) {
     std::fprintf(stderr, "h2rat_eval: give a dataset directory (see --help)\n");

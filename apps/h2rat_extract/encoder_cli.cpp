@@ -21,6 +21,20 @@ void add_encoder_flags(CLI::App& app, EncoderFlags& flags) {
   app.add_option("--threads", flags.threads, "Threads for the trunk (0 = all cores)")->check(CLI::NonNegativeNumber);
 }
 
+void add_recurrent_flag(CLI::App& app, h2rat::Recurrent& recurrent) {
+  app.add_option_function<std::string>(
+         "--recurrent", [&recurrent](const std::string& name) { h2rat::parse_recurrent(name, recurrent); },
+         std::string("The reminder path's recurrent weights: fp32 (as in the file), fp16, bf16, int8, or auto (the "
+                     "smallest whose answers match fp32's on a probe at load; default ") +
+             h2rat::recurrent_name(recurrent) + ")")
+      ->check(CLI::IsMember({"fp32", "fp16", "bf16", "int8", "auto"}));
+}
+
+std::string reminder_path_version(h2rat::Recurrent recurrent) {
+  return std::string(" (reminder path: ") + h2rat::reminder_kernel() + " kernel, --recurrent " +
+         h2rat::recurrent_name(recurrent) + ")";
+}
+
 Status open_encoder(const EncoderFlags& flags, std::unique_ptr<h2rat::FrameEncoder>& out) noexcept {
   h2rat::EncoderOptions eo;
   eo.trunk_path = flags.trunk;

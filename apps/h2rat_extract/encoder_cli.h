@@ -1,6 +1,7 @@
 // What h2rat_extract and h2rat_eval share about running the trunk: the encoder flags (--trunk, --backend,
 // --precision, --algorithm, --threads), opening the FrameEncoder they ask for, reading a frame file, and reporting a
-// failed Status as the exit code both tools document. One copy, so the two tools cannot drift apart.
+// failed Status as the exit code both tools document. One copy, so the two tools cannot drift apart. Also the
+// head's --recurrent flag (h2rat_infer, h2rat_eval).
 // Built as the static library h2rat_encoder_cli (apps/h2rat_extract/CMakeLists.txt); not part of libh2rat.
 #pragma once
 
@@ -10,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 
+#include "h2rat/h2rat.h"
 #include "h2rat/status.h"
 #include "h2rat/vision.h"
 
@@ -35,6 +37,13 @@ std::string cache_tag(const h2rat::EncoderInfo& info);
 // cv::imread of a frame file, as it is (IMREAD_UNCHANGED: the encoder handles depth and channels).
 // bad_image naming the path when it is missing, unreadable or not an image.
 h2rat::Status read_frame(const std::string& path, cv::Mat& image) noexcept;
+
+// --recurrent fp32|fp16|bf16|int8|auto (default: what `recurrent` holds): how the reminder path holds the LSTM's
+// recurrent weights (h2rat::Recurrent, LoadOptions::recurrent).
+void add_recurrent_flag(CLI::App& app, h2rat::Recurrent& recurrent);
+
+// What --version adds about the reminder path: " (reminder path: avx512 kernel, --recurrent auto)".
+std::string reminder_path_version(h2rat::Recurrent recurrent);
 
 // Prints "<program>: <message>" on stderr; returns 2 when the input is wrong (fix the data or the command:
 // invalid_argument, not_found), else 1.

@@ -44,6 +44,7 @@ struct Options {
   int frames = 1, border = -1;
   bool json = false, batch = false, allow_trunk_mismatch = false;
   bool reminder_given = false;
+  h2rat::Recurrent recurrent = h2rat::Recurrent::automatic;  // --recurrent
 };
 
 void add_options(CLI::App& app, Options& o) {
@@ -69,7 +70,11 @@ void add_options(CLI::App& app, Options& o) {
       ->check(CLI::Range(0, 6));
   app.add_flag("--allow-trunk-mismatch", o.allow_trunk_mismatch,
                "Run even if the trunk is not the one the model was trained on (answers are then meaningless)");
-  app.set_version_flag("--version", std::string("h2rat_infer ") + h2rat::version() + "\n" + h2rat::trunk_capabilities());
+  h2rat_cli::add_recurrent_flag(app, o.recurrent);
+  app.set_version_flag("--version", std::string("h2rat_infer ") + h2rat::version() +
+                                        h2rat_cli::reminder_path_version(o.recurrent) + "
+" +
+                                        h2rat::trunk_capabilities());
   // Conflicts CLI11 can see; the rest are checked in validate().
   image->excludes(video);
   batch->excludes(image)->excludes(video)->excludes(reminder)->excludes(overlay);
@@ -128,7 +133,9 @@ int load_model(const Options& o, Engine& e) {
       return kExitBadModel;
     }
   }
-  const h2rat::Status s = h2rat::Model::load(path, e.model);
+  h2rat::LoadOptions load_options;
+  load_options.recurrent = o.recurrent;
+  const h2rat::Status s = h2rat::Model::load(path, e.model, load_options);
   if (!s) {
     std::fprintf(stderr, "h2rat_infer: cannot load the model %s: %s\n", path.c_str(), s.message());
     return kExitBadModel;  // missing or invalid: either way the model is what is wrong

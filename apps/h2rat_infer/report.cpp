@@ -42,6 +42,8 @@ json assessment_json(const h2rat::Model& model, const h2rat::Assessment& a, cons
   j["backend"] = h2rat::backend_name(encoder.backend);
   j["precision"] = h2rat::precision_name(encoder.precision);
   j["algorithm"] = h2rat::algorithm_name(encoder.algorithm);
+  j["recurrent"] = h2rat::recurrent_name(model.recurrent());  // the form of W_hh that ran (never "auto")
+  j["reminder_kernel"] = h2rat::reminder_kernel();
   j["isa"] = encoder.isa;
   return j;
 }

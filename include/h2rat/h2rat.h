@@ -87,12 +87,44 @@ struct ModelDims {
   int position = 0;        // 1: a learned per-region term P is added to W_I V in each layer
 };
 
+// How the reminder path holds the LSTM's recurrent weights W_hh, which it reads once per word (the model file
+// keeps float32 either way; the compact forms are made at load). Products run in float32 whatever the form.
+enum class Recurrent : std::uint8_t {
+  fp32 = 0,       // as in the file: the reference, parity with PyTorch within 1e-5
+  fp16 = 1,       // each weight rounded to IEEE half (10-bit mantissa): half the bytes
+  bf16 = 2,       // each weight rounded to bfloat16 (7-bit mantissa): half the bytes, converted with no instruction
+  int8 = 3,       // 8-bit integers with a float scale per row and 64 columns: a quarter of the bytes
+  automatic = 4,  // chosen at load: int8, bf16, fp16, fp32, the first whose answers match fp32's on a seeded
+                  // probe (same type, attention within kRecurrentProbeL1); Model::recurrent() says which
+};
+// "fp32", "fp16", "bf16", "int8", "auto"; "unknown" for a value out of range.
+const char* recurrent_name(Recurrent recurrent) noexcept;
+// Parses a name produced by recurrent_name(); returns false for anything else.
+bool parse_recurrent(std::string_view name, Recurrent& out) noexcept;
+// What auto asks of a compact form on its probe: the largest L1 distance of either attention layer from fp32's
+// over the 196 regions (a quarter of the 1e-3 the engine promises on real frames, for the margin).
+constexpr double kRecurrentProbeL1 = 2.5e-4;
+
+// The SIMD kernel the reminder path runs in this process: "avx512", "avx2" or "generic", chosen once from the CPU
+// (the environment variable H2RAT_NN_KERNEL=avx2 or generic caps it).
+const char* reminder_kernel() noexcept;
+
+struct LoadOptions {
+  Recurrent recurrent = Recurrent::fp32;
+};
+
 class Model {
  public:
   // Loads a model in h2rat's safetensors format (docs/model-format.md). Never throws; on any defect of the
   // file (truncated, bad offsets, wrong shapes, NaN weights, bad metadata...) returns a Status saying which.
-  static Status load(const std::string& path, std::shared_ptr<const Model>& out) noexcept;
-  static Status load_from_memory(const void* data, std::size_t size, std::shared_ptr<const Model>& out) noexcept;
+  static Status load(const std::string& path, std::shared_ptr<const Model>& out,
+                     const LoadOptions& options = {}) noexcept;
+  static Status load_from_memory(const void* data, std::size_t size, std::shared_ptr<const Model>& out,
+                                 const LoadOptions& options = {}) noexcept;
+
+  // The form of W_hh this model runs (never automatic) and, for auto, why: each candidate's probe numbers.
+  Recurrent recurrent() const noexcept;
+  const std::string& recurrent_choice() const noexcept;
 
   const ModelDims& dims() const noexcept;
   // SHA-256 (lower-case hex) of the VGG16 trunk file the head was trained on.

@@ -319,9 +319,42 @@ void assemble(const io::TensorFile& file, nn::Weights& w) {
   }
   w.answer = matrix(file, "answer.weight");
   w.answer_bias = vector(file, "answer.bias");
+  nn::prepare_attention(w);
 }
 
-Status build(const io::TensorFile& file, std::shared_ptr<const Model>& out) noexcept {
+// Puts W_hh in the requested form. For auto: each compact form, smallest first (int8, then bf16 and fp16, which
+// read the same bytes, bf16 first as it widens with no instruction), is run beside fp32 on the seeded probe
+// (nn::probe_recurrent); the first with the same type everywhere and attention within kRecurrentProbeL1 wins,
+// fp32 if none. Deterministic: the probe is fixed, so a model file gets the same choice on every run of a kernel.
+void choose_recurrent(Recurrent requested, Model::Impl& m) {
+  nn::Weights& w = m.weights;
+  if (requested != Recurrent::automatic) {
+    if (requested != Recurrent::fp32) nn::pack_compact_recurrent(w, requested);
+    w.precision = requested;
+    m.recurrent_choice = std::string(recurrent_name(requested)) + " (asked for)";
+    nn::keep_only_recurrent(w);
+    return;
+  }
+  std::string why = "auto:";
+  w.precision = Recurrent::fp32;
+  for (Recurrent candidate : {Recurrent::int8, Recurrent::bf16, Recurrent::fp16}) {
+    nn::pack_compact_recurrent(w, candidate);
+    const nn::RecurrentProbe probe = nn::probe_recurrent(w, candidate);
+    const bool keeps = probe.type_changes == 0 && probe.attention_l1 <= kRecurrentProbeL1;
+    char line[160];
+    std::snprintf(line, sizeof line, " %s attention L1 %.2g, %d of %d types changed (%s);", recurrent_name(candidate),
+                  probe.attention_l1, probe.type_changes, probe.reminders, keeps ? "kept" : "no");
+    why += line;
+    if (keeps) {
+      w.precision = candidate;
+      break;
+    }
+  }
+  m.recurrent_choice = why + " runs " + recurrent_name(w.precision);
+  nn::keep_only_recurrent(w);
+}
+
+Status build(const io::TensorFile& file, const LoadOptions& options, std::shared_ptr<const Model>& out) noexcept {
   try {
     auto impl = std::make_unique<Model::Impl>();
     Status s;
@@ -330,7 +363,11 @@ Status build(const io::TensorFile& file, std::shared_ptr<const Model>& out) noex
     const double table_bytes = 32.0 * impl->weights.dims.hidden_dim * impl->weights.dims.vocab_size;
     if (table_bytes > kMaxInputTableBytes)
       return bad("the LSTM input table would need %.0f MiB (limit 1024 MiB)", table_bytes / (1 << 20));
+    if (static_cast<int>(options.recurrent) > static_cast<int>(Recurrent::automatic))
+      return Status::Error(StatusCode::invalid_argument, "model: LoadOptions::recurrent %d is not a Recurrent value",
+                           static_cast<int>(options.recurrent));
     assemble(file, impl->weights);
+    choose_recurrent(options.recurrent, *impl);
     out = Model::Impl::make(std::move(impl));
     return Status::Ok();
   } catch (const std::bad_alloc&) {
@@ -348,17 +385,18 @@ std::shared_ptr<const Model> Model::Impl::make(std::unique_ptr<Impl> impl) {
   return model;
 }
 
-Status Model::load_from_memory(const void* data, std::size_t size, std::shared_ptr<const Model>& out) noexcept {
+Status Model::load_from_memory(const void* data, std::size_t size, std::shared_ptr<const Model>& out,
+                               const LoadOptions& options) noexcept {
   io::TensorFile file;
   Status s = io::parse_safetensors(data, size, file);
-  return s ? build(file, out) : s;
+  return s ? build(file, options, out) : s;
 }
 
-Status Model::load(const std::string& path, std::shared_ptr<const Model>& out) noexcept {
+Status Model::load(const std::string& path, std::shared_ptr<const Model>& out, const LoadOptions& options) noexcept {
   io::TensorFile file;
   Status s = io::read_safetensors(path, file);
   if (!s) return s;
-  s = build(file, out);
+  s = build(file, options, out);
   if (!s) return Status::Error(s.code(), "%s (file %s)", s.message(), path.c_str());
   return s;
 }
@@ -367,6 +405,9 @@ Model::Model() = default;
 Model::~Model() = default;
 
 const ModelDims& Model::dims() const noexcept { return impl_->weights.dims; }
+Recurrent Model::recurrent() const noexcept { return impl_->weights.precision; }
+const std::string& Model::recurrent_choice() const noexcept { return impl_->recurrent_choice; }
+const char* reminder_kernel() noexcept { return nn::kernel_name(nn::cpu_kernel()); }
 const std::string& Model::trunk_sha256() const noexcept { return impl_->trunk_sha256; }
 int Model::default_border() const noexcept { return impl_->border; }
 int Model::token_id(std::string_view token) const noexcept { return impl_->vocabulary.id(token); }

@@ -27,6 +27,7 @@ struct Model::Impl {
   std::vector<std::string> corrections;
   std::vector<float> correction_table;
   std::map<std::string, std::string> metadata;
+  std::string recurrent_choice;  // Model::recurrent_choice()
 
   // Wraps a validated Impl in a Model (whose constructor is private to the API).
   static std::shared_ptr<const Model> make(std::unique_ptr<Impl> impl);

@@ -44,4 +44,24 @@ bool parse_type(std::string_view name, AbnormalType& out) noexcept {
   return false;
 }
 
+namespace {
+constexpr const char* kRecurrentNames[] = {"fp32", "fp16", "bf16", "int8", "auto"};
+constexpr int kRecurrentCount = 5;
+}
+
+const char* recurrent_name(Recurrent recurrent) noexcept {
+  const int i = static_cast<int>(recurrent);
+  return (i >= 0 && i < kRecurrentCount) ? kRecurrentNames[i] : "unknown";
+}
+
+bool parse_recurrent(std::string_view name, Recurrent& out) noexcept {
+  for (int i = 0; i < kRecurrentCount; ++i) {
+    if (name == kRecurrentNames[i]) {
+      out = static_cast<Recurrent>(i);
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace h2rat

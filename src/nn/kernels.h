@@ -1,6 +1,6 @@
-// The AVX2 + FMA kernels of the reminder path (kernels_avx2.cpp). Each is compiled for that ISA with a
-// function attribute, so the library as a whole stays baseline x86-64; network.cpp calls them only when
-// Weights::kernel says the CPU has AVX2 and FMA. They use intrinsics only (no Eigen: Eigen picks its SIMD
+// The SIMD kernels of the reminder path: AVX2 + FMA (kernels_avx2.cpp) and AVX-512 (kernels_avx512.cpp). Each
+// is compiled for its ISA with a function attribute, so the library as a whole stays baseline x86-64;
+// network.cpp calls them only when Weights::kernel says the CPU has that ISA. They use intrinsics only (no Eigen: Eigen picks its SIMD
 // width from the compiler flags of the translation unit, and its templates are shared between units, so an
 // AVX2 instantiation could end up called on a CPU without AVX2).
 #pragma once
@@ -30,4 +30,23 @@ void attention_scores(const float* projected, int k, const float* q, const float
 bool attention_scores_exp(const float* projected_exp, int k, const float* q, const float* score, float bias,
                           float* exp_q, float* scores) noexcept;
 
+// out[i] = e^(2 q[i]) for i < n; returns false (out undefined) when some |q[i]| > kExpFormLimit.
+bool exp_twice(const float* q, int n, float* out) noexcept;
+
+// The context attention's dot products, vectorised over regions: for o < rows and every region j <
+// kRegionStride, dots[o * kRegionStride + j] = sum_i score_rows[o * k + i] h_i(j), h_i(j) = (X - 1) / (X + 1)
+// with X = projected_exp_t[i * kRegionStride + j] * exp_q[i] (tanh(W_I V + q) in the exponential form).
+void attention_dots_exp(const float* projected_exp_t, int k, const float* exp_q, const float* score_rows, int rows,
+                        float* dots) noexcept;
+
 }  // namespace h2rat::nn::avx2
+
+// The AVX-512 kernels (kernels_avx512.cpp, F + BW + VL + DQ): the same contracts as their AVX2 namesakes.
+namespace h2rat::nn::avx512 {
+
+bool cpu_has_avx512() noexcept;
+void lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) noexcept;
+void attention_dots_exp(const float* projected_exp_t, int k, const float* exp_q, const float* score_rows, int rows,
+                        float* dots) noexcept;
+
+}  // namespace h2rat::nn::avx512

@@ -8,7 +8,8 @@
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #define H2RAT_HAVE_X86 1
-#define H2RAT_AVX2 __attribute__((target("avx2,fma")))
+#include <cpuid.h>
+#define H2RAT_AVX2 __attribute__((target("avx2,fma,f16c")))
 #else
 #define H2RAT_HAVE_X86 0
 #endif
@@ -19,7 +20,9 @@ namespace h2rat::nn::avx2 {
 
 bool cpu_has_avx2_fma() noexcept {
   __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+  const bool f16c = __get_cpuid(1, &eax, &ebx, &ecx, &edx) && (ecx & bit_F16C);  // the fp16 panels' widening
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && f16c;
 }
 
 namespace {
@@ -122,6 +125,17 @@ H2RAT_AVX2 inline void gemv_rows(const float* A, int cols, std::ptrdiff_t lda, c
 // components of R (|R_j| ~ 2e-4) stay within the parity tolerance (tests/core/kernel_test.cpp; 1.2e-5 at 16).
 constexpr int kBlock = 8;
 
+// z[0, 8N) += the N float accumulators, widened to double.
+template <int N>
+H2RAT_AVX2 inline void add_to_double(const __m256* acc, double* z) {
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) {
+    double* zi = z + 8 * i;
+    _mm256_storeu_pd(zi, _mm256_add_pd(_mm256_loadu_pd(zi), _mm256_cvtps_pd(_mm256_castps256_ps128(acc[i]))));
+    _mm256_storeu_pd(zi + 4, _mm256_add_pd(_mm256_loadu_pd(zi + 4), _mm256_cvtps_pd(_mm256_extractf128_ps(acc[i], 1))));
+  }
+}
+
 template <int N>
 H2RAT_AVX2 inline void recurrent_rows(const float* A, int cols, const float* x, double* z) {
   for (int c0 = 0; c0 < cols; c0 += kBlock) {
@@ -135,12 +149,102 @@ H2RAT_AVX2 inline void recurrent_rows(const float* A, int cols, const float* x, 
 #pragma GCC unroll 8
       for (int i = 0; i < N; ++i) acc[i] = _mm256_fmadd_ps(_mm256_load_ps(a + 8 * i), xc, acc[i]);
     }
+    add_to_double<N>(acc, z);
+  }
+}
+
+// The compact panels (network.h): the weight error (2^-9 relative for bf16, 2^-12 for fp16, 1/254 of a block's
+// largest weight for int8) is far above a float sum's, so the float sums run over 64 columns before z.
+constexpr int kCompactBlock = 64;
+
+// fp16: each column's kPanelRows halves widened by vcvtph2ps.
+H2RAT_AVX2 inline void recurrent_rows_fp16(const std::uint16_t* A, int cols, const float* x, double* z) {
+  constexpr int N = kPanelRows / 8;
+  for (int c0 = 0; c0 < cols; c0 += kCompactBlock) {
+    const int c1 = c0 + kCompactBlock < cols ? c0 + kCompactBlock : cols;
+    __m256 acc[N];
 #pragma GCC unroll 8
-    for (int i = 0; i < N; ++i) {
-      double* zi = z + 8 * i;
-      _mm256_storeu_pd(zi, _mm256_add_pd(_mm256_loadu_pd(zi), _mm256_cvtps_pd(_mm256_castps256_ps128(acc[i]))));
-      _mm256_storeu_pd(zi + 4, _mm256_add_pd(_mm256_loadu_pd(zi + 4), _mm256_cvtps_pd(_mm256_extractf128_ps(acc[i], 1))));
+    for (int i = 0; i < N; ++i) acc[i] = _mm256_setzero_ps();
+    for (int c = c0; c < c1; ++c) {
+      const __m256 xc = _mm256_broadcast_ss(x + c);
+      const __m128i* a = reinterpret_cast<const __m128i*>(A + static_cast<std::ptrdiff_t>(c) * kPanelRows);
+#pragma GCC unroll 8
+      for (int i = 0; i < N; ++i) acc[i] = _mm256_fmadd_ps(_mm256_cvtph_ps(_mm_load_si128(a + i)), xc, acc[i]);
     }
+    add_to_double<N>(acc, z);
+  }
+}
+
+// bf16: a 32-bit word holds the weights of two columns; the high one is the word with its low half cleared,
+// the low one the word shifted left by 16.
+H2RAT_AVX2 inline void recurrent_rows_bf16(const std::uint32_t* A, int pairs, const float* x, double* z) {
+  constexpr int N = kPanelRows / 8;
+  const __m256i high = _mm256_set1_epi32(static_cast<int>(0xffff0000u));
+  for (int m0 = 0; m0 < pairs; m0 += kCompactBlock / 2) {
+    const int m1 = m0 + kCompactBlock / 2 < pairs ? m0 + kCompactBlock / 2 : pairs;
+    __m256 acc[N];
+#pragma GCC unroll 8
+    for (int i = 0; i < N; ++i) acc[i] = _mm256_setzero_ps();
+    for (int m = m0; m < m1; ++m) {
+      const __m256 x0 = _mm256_broadcast_ss(x + 2 * m), x1 = _mm256_broadcast_ss(x + 2 * m + 1);
+      const __m256i* a = reinterpret_cast<const __m256i*>(A + static_cast<std::ptrdiff_t>(m) * kPanelRows);
+#pragma GCC unroll 8
+      for (int i = 0; i < N; ++i) {
+        const __m256i v = _mm256_load_si256(a + i);
+        acc[i] = _mm256_fmadd_ps(_mm256_castsi256_ps(_mm256_slli_epi32(v, 16)), x0, acc[i]);
+        acc[i] = _mm256_fmadd_ps(_mm256_castsi256_ps(_mm256_and_si256(v, high)), x1, acc[i]);
+      }
+    }
+    add_to_double<N>(acc, z);
+  }
+}
+
+// int8: each column's kPanelRows bytes sign-extended and converted; a block's sums times its row scales.
+H2RAT_AVX2 inline void recurrent_rows_int8(const std::int8_t* A, const float* scales, int cols, const float* x,
+                                           double* z) {
+  constexpr int N = kPanelRows / 8;
+  for (int c0 = 0, b = 0; c0 < cols; c0 += kInt8Block, ++b) {
+    const int c1 = c0 + kInt8Block < cols ? c0 + kInt8Block : cols;
+    __m256 acc[N];
+#pragma GCC unroll 8
+    for (int i = 0; i < N; ++i) acc[i] = _mm256_setzero_ps();
+    for (int c = c0; c < c1; ++c) {
+      const __m256 xc = _mm256_broadcast_ss(x + c);
+      const std::int8_t* a = A + static_cast<std::ptrdiff_t>(c) * kPanelRows;
+#pragma GCC unroll 8
+      for (int i = 0; i < N; ++i) {
+        const __m256i q = _mm256_cvtepi8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(a + 8 * i)));
+        acc[i] = _mm256_fmadd_ps(_mm256_cvtepi32_ps(q), xc, acc[i]);
+      }
+    }
+    const float* s = scales + static_cast<std::ptrdiff_t>(b) * kPanelRows;
+#pragma GCC unroll 8
+    for (int i = 0; i < N; ++i) acc[i] = _mm256_mul_ps(acc[i], _mm256_load_ps(s + 8 * i));
+    add_to_double<N>(acc, z);
+  }
+}
+
+// z += W_hh h for one panel in w.precision.
+H2RAT_AVX2 inline void recurrent_panel(const Weights& w, int panel, const float* h, double* z) {
+  const int d = w.dims.hidden_dim;
+  const std::ptrdiff_t p = panel;
+  switch (w.precision) {
+    case Recurrent::fp16:
+      recurrent_rows_fp16(w.recurrent_fp16.data() + p * kPanelRows * d, d, h, z);
+      break;
+    case Recurrent::bf16: {
+      const int pairs = (d + 1) / 2;
+      recurrent_rows_bf16(w.recurrent_bf16.data() + p * kPanelRows * pairs, pairs, h, z);
+      break;
+    }
+    case Recurrent::int8: {
+      const int blocks = (d + kInt8Block - 1) / kInt8Block;
+      recurrent_rows_int8(w.recurrent_int8.data() + p * kPanelRows * d,
+                          w.recurrent_scale.data() + p * kPanelRows * blocks, d, h, z);
+      break;
+    }
+    default:
+      recurrent_rows<kPanelRows / 8>(w.recurrent.data() + p * kPanelRows * d, d, h, z);
   }
 }
 
@@ -237,12 +341,10 @@ H2RAT_AVX2 void gemv(const float* A, int rows, int cols, int lda, const float* x
 H2RAT_AVX2 void lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) noexcept {
   const int d = w.dims.hidden_dim, G = 4 * d;
   const int panels = w.gate_rows / kPanelRows;
-  const std::ptrdiff_t panel_size = static_cast<std::ptrdiff_t>(kPanelRows) * d;
   double* h = s.h.data();
   double* c = s.c.data();
   double* z = s.gates.data();  // [gate_rows]: the padding rows get only W_hh's zero rows
   float* h_float = s.h_float.data();
-  const float* recurrent = w.recurrent.data();
   int t = 0;
   bool have_recurrent = false;  // z holds W_hh h_1 from the first-word table
   if (w.first_word.size() > 0) {
@@ -274,7 +376,7 @@ H2RAT_AVX2 void lstm(const Weights& w, const std::int32_t* ids, int count, Scrat
       // L2 from the pass before.
       for (int q = 0; q < panels; ++q) {
         const int panel = (t & 1) ? q : panels - 1 - q;
-        recurrent_rows<kPanelRows / 8>(recurrent + panel * panel_size, d, h_float, z + panel * kPanelRows);
+        recurrent_panel(w, panel, h_float, z + panel * kPanelRows);
       }
     }
     lstm_cell(z, d, c, h, h_float);
@@ -352,6 +454,84 @@ H2RAT_AVX2 bool attention_scores_exp(const float* projected_exp, int k, const fl
   return true;
 }
 
+namespace {
+
+// e^y for |y| <= 2 kExpFormLimit (so 2^n stays a normal float), as in tanh_ps: Cody-Waite reduction, degree 7.
+H2RAT_AVX2 inline __m256 exp_ps(__m256 y) {
+  const __m256 magic = _mm256_set1_ps(12582912.0f);  // 1.5 * 2^23
+  const __m256 k = _mm256_fmadd_ps(y, _mm256_set1_ps(1.44269504088896341f), magic);
+  const __m256 n = _mm256_sub_ps(k, magic);
+  __m256 r = _mm256_fnmadd_ps(n, _mm256_set1_ps(0.693359375f), y);
+  r = _mm256_fnmadd_ps(n, _mm256_set1_ps(-2.12194440e-4f), r);
+  const __m256 r2 = _mm256_mul_ps(r, r);
+  const __m256 lo = _mm256_fmadd_ps(pair_ps(r, 1.0f / 2, 1.0f / 6), r2, pair_ps(r, 1.0f, 1.0f));
+  const __m256 hi = _mm256_fmadd_ps(pair_ps(r, 1.0f / 720, 1.0f / 5040), r2, pair_ps(r, 1.0f / 24, 1.0f / 120));
+  const __m256 t = _mm256_fmadd_ps(hi, _mm256_mul_ps(r2, r2), lo);
+  const __m256i e = _mm256_slli_epi32(_mm256_add_epi32(_mm256_castps_si256(k), _mm256_set1_epi32(127)), 23);
+  return _mm256_mul_ps(t, _mm256_castsi256_ps(e));
+}
+
+// dots for R score rows and the 8 regions from j: h computed once per feature i, R accumulators.
+template <int R>
+H2RAT_AVX2 inline void dots_block(const float* pe_t, int k, const float* exp_q, const float* rows, int j,
+                                  float* dots) {
+  const __m256 one = _mm256_set1_ps(1.0f), two = _mm256_set1_ps(2.0f);
+  __m256 acc[R];
+#pragma GCC unroll 16
+  for (int o = 0; o < R; ++o) acc[o] = _mm256_setzero_ps();
+  for (int i = 0; i < k; ++i) {
+    const __m256 x = _mm256_mul_ps(_mm256_loadu_ps(pe_t + static_cast<std::ptrdiff_t>(i) * kRegionStride + j),
+                                   _mm256_broadcast_ss(exp_q + i));
+    const __m256 den = _mm256_add_ps(x, one);
+    __m256 inv = _mm256_rcp_ps(den);
+    inv = _mm256_mul_ps(inv, _mm256_fnmadd_ps(den, inv, two));
+    const __m256 h = _mm256_mul_ps(_mm256_sub_ps(x, one), inv);
+#pragma GCC unroll 16
+    for (int o = 0; o < R; ++o)
+      acc[o] = _mm256_fmadd_ps(_mm256_broadcast_ss(rows + static_cast<std::ptrdiff_t>(o) * k + i), h, acc[o]);
+  }
+#pragma GCC unroll 16
+  for (int o = 0; o < R; ++o) _mm256_storeu_ps(dots + static_cast<std::ptrdiff_t>(o) * kRegionStride + j, acc[o]);
+}
+
+template <int R>
+H2RAT_AVX2 void dots_rows(const float* pe_t, int k, const float* exp_q, const float* rows, float* dots) {
+  for (int j = 0; j < kRegionStride; j += 8) dots_block<R>(pe_t, k, exp_q, rows, j, dots);
+}
+
+}  // namespace
+
+H2RAT_AVX2 bool exp_twice(const float* q, int n, float* out) noexcept {
+  for (int i = 0; i < n; ++i)
+    if (!(std::fabs(q[i]) <= kExpFormLimit)) return false;
+  int i = 0;
+  for (; i + 8 <= n; i += 8) _mm256_storeu_ps(out + i, exp_ps(_mm256_add_ps(_mm256_loadu_ps(q + i), _mm256_loadu_ps(q + i))));
+  for (; i < n; ++i) out[i] = std::exp(2.f * q[i]);
+  return true;
+}
+
+H2RAT_AVX2 void attention_dots_exp(const float* pe_t, int k, const float* exp_q, const float* rows, int count,
+                                   float* dots) noexcept {
+  // At most 10 accumulators, with h, x and the constants in the 16 ymm registers.
+  constexpr int kChunk = 10;
+  for (int o0 = 0; o0 < count; o0 += kChunk) {
+    const float* r = rows + static_cast<std::ptrdiff_t>(o0) * k;
+    float* out = dots + static_cast<std::ptrdiff_t>(o0) * kRegionStride;
+    switch (count - o0 < kChunk ? count - o0 : kChunk) {
+      case 1: dots_rows<1>(pe_t, k, exp_q, r, out); break;
+      case 2: dots_rows<2>(pe_t, k, exp_q, r, out); break;
+      case 3: dots_rows<3>(pe_t, k, exp_q, r, out); break;
+      case 4: dots_rows<4>(pe_t, k, exp_q, r, out); break;
+      case 5: dots_rows<5>(pe_t, k, exp_q, r, out); break;
+      case 6: dots_rows<6>(pe_t, k, exp_q, r, out); break;
+      case 7: dots_rows<7>(pe_t, k, exp_q, r, out); break;
+      case 8: dots_rows<8>(pe_t, k, exp_q, r, out); break;
+      case 9: dots_rows<9>(pe_t, k, exp_q, r, out); break;
+      default: dots_rows<10>(pe_t, k, exp_q, r, out); break;
+    }
+  }
+}
+
 #else  // not x86: the generic kernel is the only one (cpu_kernel() never picks these)
 
 bool cpu_has_avx2_fma() noexcept { return false; }
@@ -359,6 +539,8 @@ void lstm(const Weights&, const std::int32_t*, int, Scratch&) noexcept {}
 void gemv(const float*, int, int, int, const float*, float*, bool) noexcept {}
 void attention_scores(const float*, int, const float*, const float*, float, float*) noexcept {}
 bool attention_scores_exp(const float*, int, const float*, const float*, float, float*, float*) noexcept { return false; }
+bool exp_twice(const float*, int, float*) noexcept { return false; }
+void attention_dots_exp(const float*, int, const float*, const float*, int, float*) noexcept {}
 
 #endif
 

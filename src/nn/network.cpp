@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <new>
+#include <vector>
 
 #include "nn/kernels.h"
 
@@ -44,37 +45,69 @@ constexpr std::align_val_t kCacheLine{64};
 
 }  // namespace
 
+bool cpu_supports(Kernel kernel) noexcept {
+  switch (kernel) {
+    case Kernel::generic: return true;
+    case Kernel::avx2: return avx2::cpu_has_avx2_fma();
+    case Kernel::avx512: return avx512::cpu_has_avx512();
+  }
+  return false;
+}
+
 Kernel cpu_kernel() noexcept {
   // Decided once per process: the environment and the CPU do not change while it runs.
   static const Kernel kernel = [] {
-    const char* forced = std::getenv("H2RAT_NN_KERNEL");
-    if (forced && std::strcmp(forced, "generic") == 0) return Kernel::generic;
-    return avx2::cpu_has_avx2_fma() ? Kernel::avx2 : Kernel::generic;
+    Kernel cap = Kernel::avx512;
+    if (const char* forced = std::getenv("H2RAT_NN_KERNEL")) {
+      if (std::strcmp(forced, "generic") == 0) cap = Kernel::generic;
+      else if (std::strcmp(forced, "avx2") == 0) cap = Kernel::avx2;
+    }
+    for (Kernel k : {Kernel::avx512, Kernel::avx2})
+      if (k <= cap && cpu_supports(k)) return k;
+    return Kernel::generic;
   }();
   return kernel;
 }
 
-const char* kernel_name(Kernel kernel) noexcept { return kernel == Kernel::avx2 ? "avx2" : "generic"; }
-
-AlignedFloats::AlignedFloats(std::size_t n)
-    : data_(n ? new (kCacheLine) float[n]() : nullptr), size_(n) {}
-AlignedFloats::AlignedFloats(const AlignedFloats& other) : AlignedFloats(other.size_) {
-  if (size_) std::memcpy(data_, other.data_, size_ * sizeof(float));
+const char* kernel_name(Kernel kernel) noexcept {
+  switch (kernel) {
+    case Kernel::avx512: return "avx512";
+    case Kernel::avx2: return "avx2";
+    case Kernel::generic: break;
+  }
+  return "generic";
 }
-AlignedFloats& AlignedFloats::operator=(const AlignedFloats& other) {
-  if (this != &other) *this = AlignedFloats(other);
+
+template <typename T>
+AlignedArray<T>::AlignedArray(std::size_t n) : data_(n ? new (kCacheLine) T[n]() : nullptr), size_(n) {}
+template <typename T>
+AlignedArray<T>::AlignedArray(const AlignedArray& other) : AlignedArray(other.size_) {
+  if (size_) std::memcpy(data_, other.data_, size_ * sizeof(T));
+}
+template <typename T>
+AlignedArray<T>& AlignedArray<T>::operator=(const AlignedArray& other) {
+  if (this != &other) *this = AlignedArray(other);
   return *this;
 }
-AlignedFloats::AlignedFloats(AlignedFloats&& other) noexcept : data_(other.data_), size_(other.size_) {
+template <typename T>
+AlignedArray<T>::AlignedArray(AlignedArray&& other) noexcept : data_(other.data_), size_(other.size_) {
   other.data_ = nullptr;
   other.size_ = 0;
 }
-AlignedFloats& AlignedFloats::operator=(AlignedFloats&& other) noexcept {
+template <typename T>
+AlignedArray<T>& AlignedArray<T>::operator=(AlignedArray&& other) noexcept {
   std::swap(data_, other.data_);
   std::swap(size_, other.size_);
   return *this;
 }
-AlignedFloats::~AlignedFloats() { ::operator delete[](data_, kCacheLine); }
+template <typename T>
+AlignedArray<T>::~AlignedArray() {
+  ::operator delete[](data_, kCacheLine);
+}
+template class AlignedArray<float>;
+template class AlignedArray<std::uint16_t>;
+template class AlignedArray<std::uint32_t>;
+template class AlignedArray<std::int8_t>;
 
 void pack_recurrent(const float* weight_hh, Weights& w) {
   const int d = w.dims.hidden_dim, G = 4 * d;
@@ -86,6 +119,126 @@ void pack_recurrent(const float* weight_hh, Weights& w) {
     for (int col = 0; col < d; ++col)
       out[(static_cast<std::size_t>(panel) * d + col) * kPanelRows + within] =
           weight_hh[static_cast<std::size_t>(row) * d + col];
+  }
+}
+
+namespace {
+
+std::uint16_t round_to_bf16(float value) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &value, 4);
+  const std::uint32_t rounded = bits + 0x7fffu + ((bits >> 16) & 1u);  // to nearest, ties to even
+  // A finite weight within half a bf16 ulp of FLT_MAX would round to infinity: truncate it instead.
+  if ((rounded & 0x7f800000u) == 0x7f800000u) return static_cast<std::uint16_t>(bits >> 16);
+  return static_cast<std::uint16_t>(rounded >> 16);
+}
+
+// IEEE half, to nearest, ties to even (a finite float32 weight; beyond the half range it saturates to 65504).
+std::uint16_t round_to_fp16(float value) {
+  std::uint32_t x;
+  std::memcpy(&x, &value, 4);
+  const std::uint32_t sign = (x >> 16) & 0x8000u;
+  const std::uint32_t magnitude = x & 0x7fffffffu;
+  if (magnitude >= 0x477ff000u) return static_cast<std::uint16_t>(sign | 0x7bffu);  // >= 65520: largest half
+  if (magnitude < 0x38800000u) {  // below 2^-14: a subnormal half (or zero), in units of 2^-24
+    const float scaled = std::fabs(value) * 16777216.0f;  // exact: a power-of-two scaling
+    return static_cast<std::uint16_t>(sign | static_cast<std::uint32_t>(std::nearbyint(scaled)));
+  }
+  // Rebias the exponent (127 -> 15) and round the 13 dropped mantissa bits to nearest even.
+  std::uint32_t half = (magnitude - 0x38000000u) >> 13;
+  const std::uint32_t rest = magnitude & 0x1fffu;
+  if (rest > 0x1000u || (rest == 0x1000u && (half & 1u))) ++half;
+  return static_cast<std::uint16_t>(sign | half);
+}
+
+}  // namespace
+
+float fp16_to_float(std::uint16_t h) noexcept {
+  const std::uint32_t sign = static_cast<std::uint32_t>(h & 0x8000u) << 16;
+  const std::uint32_t exponent = (h >> 10) & 0x1fu, mantissa = h & 0x3ffu;
+  float out;
+  if (exponent == 0) {
+    out = static_cast<float>(mantissa) * (1.0f / 16777216.0f);  // subnormal (or zero): mantissa x 2^-24
+    std::uint32_t bits;
+    std::memcpy(&bits, &out, 4);
+    bits |= sign;
+    std::memcpy(&out, &bits, 4);
+    return out;
+  }
+  const std::uint32_t bits = sign | (exponent == 31 ? 0x7f800000u | (mantissa << 13)
+                                                    : ((exponent + 112u) << 23) | (mantissa << 13));
+  std::memcpy(&out, &bits, 4);
+  return out;
+}
+
+void pack_compact_recurrent(Weights& w, Recurrent precision) {
+  const int d = w.dims.hidden_dim, panels = w.gate_rows / kPanelRows;
+  const float* fp32 = w.recurrent.data();
+  auto weight = [&](int panel, int row, int col) {  // 0 for the padding column of an odd d
+    return col < d ? fp32[(static_cast<std::size_t>(panel) * d + col) * kPanelRows + row] : 0.f;
+  };
+  if (precision == Recurrent::fp16) {
+    w.recurrent_fp16 = AlignedArray<std::uint16_t>(static_cast<std::size_t>(panels) * d * kPanelRows);
+    for (std::size_t i = 0; i < w.recurrent_fp16.size(); ++i) w.recurrent_fp16.data()[i] = round_to_fp16(fp32[i]);
+  } else if (precision == Recurrent::bf16) {
+    const int pairs = (d + 1) / 2;
+    w.recurrent_bf16 = AlignedArray<std::uint32_t>(static_cast<std::size_t>(panels) * pairs * kPanelRows);
+    std::uint32_t* out = w.recurrent_bf16.data();
+    for (int p = 0; p < panels; ++p)
+      for (int m = 0; m < pairs; ++m)
+        for (int r = 0; r < kPanelRows; ++r)
+          out[(static_cast<std::size_t>(p) * pairs + m) * kPanelRows + r] =
+              static_cast<std::uint32_t>(round_to_bf16(weight(p, r, 2 * m))) |
+              static_cast<std::uint32_t>(round_to_bf16(weight(p, r, 2 * m + 1))) << 16;
+  } else if (precision == Recurrent::int8) {
+    const int blocks = (d + kInt8Block - 1) / kInt8Block;
+    w.recurrent_int8 = AlignedArray<std::int8_t>(static_cast<std::size_t>(panels) * d * kPanelRows);
+    w.recurrent_scale = AlignedFloats(static_cast<std::size_t>(panels) * blocks * kPanelRows);
+    for (int p = 0; p < panels; ++p)
+      for (int b = 0; b < blocks; ++b) {
+        const int c0 = b * kInt8Block, c1 = std::min(d, c0 + kInt8Block);
+        for (int r = 0; r < kPanelRows; ++r) {
+          float top = 0.f;
+          for (int c = c0; c < c1; ++c) top = std::max(top, std::fabs(weight(p, r, c)));
+          const float scale = top / 127.f;
+          w.recurrent_scale.data()[(static_cast<std::size_t>(p) * blocks + b) * kPanelRows + r] = scale;
+          for (int c = c0; c < c1; ++c) {
+            const float q = scale > 0.f ? std::nearbyint(weight(p, r, c) / scale) : 0.f;
+            w.recurrent_int8.data()[(static_cast<std::size_t>(p) * d + c) * kPanelRows + r] =
+                static_cast<std::int8_t>(std::clamp(q, -127.f, 127.f));
+          }
+        }
+      }
+  }
+}
+
+void keep_only_recurrent(Weights& w) {
+  if (w.precision != Recurrent::fp32) w.recurrent = AlignedFloats();
+  if (w.precision != Recurrent::fp16) w.recurrent_fp16 = AlignedArray<std::uint16_t>();
+  if (w.precision != Recurrent::bf16) w.recurrent_bf16 = AlignedArray<std::uint32_t>();
+  if (w.precision != Recurrent::int8) {
+    w.recurrent_int8 = AlignedArray<std::int8_t>();
+    w.recurrent_scale = AlignedFloats();
+  }
+}
+
+double recurrent_pass_bytes(const Weights& w) noexcept {
+  switch (w.precision) {
+    case Recurrent::fp16: return 2.0 * static_cast<double>(w.recurrent_fp16.size());
+    case Recurrent::bf16: return 4.0 * static_cast<double>(w.recurrent_bf16.size());
+    case Recurrent::int8: return static_cast<double>(w.recurrent_int8.size()) + 4.0 * static_cast<double>(w.recurrent_scale.size());
+    default: return 4.0 * static_cast<double>(w.recurrent.size());
+  }
+}
+
+void prepare_attention(Weights& w) {
+  const int k = w.dims.attention_dim, window = w.dims.context_kernel * w.dims.context_kernel;
+  for (AttentionWeights& a : w.attention) {
+    a.score_rows = AlignedFloats(static_cast<std::size_t>(1 + window) * k);
+    float* rows = a.score_rows.data();
+    for (int i = 0; i < k; ++i) rows[i] = a.score[i];
+    for (int o = 0; o < window; ++o)
+      for (int i = 0; i < k; ++i) rows[static_cast<std::size_t>(1 + o) * k + i] = a.context(o, i);
   }
 }
 
@@ -125,6 +278,7 @@ void FrameFeatures::resize(const ModelDims& dims) {
   V.setZero(dims.hidden_dim, kNumRegions);
   for (auto& p : projected) p.setZero(dims.attention_dim, kNumRegions);
   for (auto& p : projected_exp) p.setOnes(dims.attention_dim, kNumRegions);
+  for (auto& p : projected_exp_t) p.setOnes(kRegionStride, dims.attention_dim);
   exp_exact.fill(false);
 }
 
@@ -134,7 +288,7 @@ void Scratch::resize(const ModelDims& dims) {
   gates.setZero(gate_rows);
   gate.setZero(d);
   recurrent.setZero(gate_rows);
-  h_float.setZero(d);
+  h_float.setZero((d + 15) / 16 * 16);
   h.setZero(d);
   c.setZero(d);
   u.setZero(d);
@@ -146,6 +300,7 @@ void Scratch::resize(const ModelDims& dims) {
   const int window = dims.context_kernel * dims.context_kernel;
   hidden.setZero(window ? k : 0, window ? kNumRegions : 0);
   context_dots.setZero(window, window ? kNumRegions : 0);
+  dots.setZero(kRegionStride, 1 + window);
 }
 
 void encode_frame(const Weights& w, const float* features, FrameFeatures& out) noexcept {
@@ -158,10 +313,68 @@ void encode_frame(const Weights& w, const float* features, FrameFeatures& out) n
     if (w.attention[l].position.size() > 0) out.projected[l] += w.attention[l].position;
     out.exp_exact[l] = out.projected[l].cwiseAbs().maxCoeff() <= kExpFormLimit;
     out.projected_exp[l] = (2.f * out.projected[l].array().max(-kExpFormLimit).min(kExpFormLimit)).exp().matrix();
+    out.projected_exp_t[l].topRows(kNumRegions) = out.projected_exp[l].transpose();
   }
 }
 
 namespace {
+
+// z += W_hh h for a compact W_hh, portably: per panel, float sums over a block of columns added to z in double
+// (the SIMD kernels' order of operations, so the kernels agree closely).
+void recurrent_compact_generic(const Weights& w, const float* h, double* z) {
+  const int d = w.dims.hidden_dim, panels = w.gate_rows / kPanelRows;
+  float acc[kPanelRows];
+  if (w.precision == Recurrent::fp16) {
+    constexpr int kColumnsPerBlock = 64;
+    for (int p = 0; p < panels; ++p) {
+      const std::uint16_t* panel = w.recurrent_fp16.data() + static_cast<std::size_t>(p) * d * kPanelRows;
+      for (int c0 = 0; c0 < d; c0 += kColumnsPerBlock) {
+        std::fill(acc, acc + kPanelRows, 0.f);
+        for (int c = c0; c < std::min(d, c0 + kColumnsPerBlock); ++c) {
+          const std::uint16_t* col = panel + static_cast<std::size_t>(c) * kPanelRows;
+          for (int r = 0; r < kPanelRows; ++r) acc[r] += fp16_to_float(col[r]) * h[c];
+        }
+        for (int r = 0; r < kPanelRows; ++r) z[p * kPanelRows + r] += acc[r];
+      }
+    }
+  } else if (w.precision == Recurrent::bf16) {
+    const int pairs = (d + 1) / 2;
+    constexpr int kPairsPerBlock = 32;
+    for (int p = 0; p < panels; ++p) {
+      const std::uint32_t* panel = w.recurrent_bf16.data() + static_cast<std::size_t>(p) * pairs * kPanelRows;
+      for (int m0 = 0; m0 < pairs; m0 += kPairsPerBlock) {
+        std::fill(acc, acc + kPanelRows, 0.f);
+        for (int m = m0; m < std::min(pairs, m0 + kPairsPerBlock); ++m) {
+          const float x0 = h[2 * m], x1 = h[2 * m + 1];  // h is padded with a zero for an odd d
+          const std::uint32_t* col = panel + static_cast<std::size_t>(m) * kPanelRows;
+          for (int r = 0; r < kPanelRows; ++r) {
+            const std::uint32_t lo_bits = col[r] << 16, hi_bits = col[r] & 0xffff0000u;
+            float lo, hi;
+            std::memcpy(&lo, &lo_bits, 4);
+            std::memcpy(&hi, &hi_bits, 4);
+            acc[r] += lo * x0;
+            acc[r] += hi * x1;
+          }
+        }
+        for (int r = 0; r < kPanelRows; ++r) z[p * kPanelRows + r] += acc[r];
+      }
+    }
+  } else {
+    const int blocks = (d + kInt8Block - 1) / kInt8Block;
+    for (int p = 0; p < panels; ++p) {
+      const std::int8_t* panel = w.recurrent_int8.data() + static_cast<std::size_t>(p) * d * kPanelRows;
+      for (int b = 0; b < blocks; ++b) {
+        std::fill(acc, acc + kPanelRows, 0.f);
+        for (int c = b * kInt8Block; c < std::min(d, (b + 1) * kInt8Block); ++c) {
+          const std::int8_t* col = panel + static_cast<std::size_t>(c) * kPanelRows;
+          for (int r = 0; r < kPanelRows; ++r) acc[r] += static_cast<float>(col[r]) * h[c];
+        }
+        const float* scale = w.recurrent_scale.data() + (static_cast<std::size_t>(p) * blocks + b) * kPanelRows;
+        for (int r = 0; r < kPanelRows; ++r) z[p * kPanelRows + r] += acc[r] * scale[r];
+      }
+    }
+  }
+}
 
 void lstm_generic(const Weights& w, const std::int32_t* ids, int count, Scratch& s) {
   const Eigen::Index d = w.dims.hidden_dim;
@@ -189,12 +402,16 @@ void lstm_generic(const Weights& w, const std::int32_t* ids, int count, Scratch&
     } else {
       s.gates.head(4 * d) = w.input_table.col(ids[t]);
       if (t > 0) {
-        s.h_float = s.h.cast<float>();
-        for (int p = 0; p < panels; ++p) {
-          const PanelMap panel(w.recurrent.data() + static_cast<std::ptrdiff_t>(p) * kPanelRows * d, kPanelRows, d);
-          s.recurrent.segment<kPanelRows>(p * kPanelRows).noalias() = panel * s.h_float;
+        s.h_float.head(d) = s.h.cast<float>();
+        if (w.precision == Recurrent::fp32) {
+          for (int p = 0; p < panels; ++p) {
+            const PanelMap panel(w.recurrent.data() + static_cast<std::ptrdiff_t>(p) * kPanelRows * d, kPanelRows, d);
+            s.recurrent.segment<kPanelRows>(p * kPanelRows).noalias() = panel * s.h_float.head(d);
+          }
+          s.gates.head(4 * d) += s.recurrent.head(4 * d).cast<double>();
+        } else {
+          recurrent_compact_generic(w, s.h_float.data(), s.gates.data());
         }
-        s.gates.head(4 * d) += s.recurrent.head(4 * d).cast<double>();
       }
     }
     // PyTorch gate order: input, forget, cell (g), output. sigmoid(x) = 1 / (1 + e^-x) and
@@ -211,7 +428,9 @@ void lstm_generic(const Weights& w, const std::int32_t* ids, int count, Scratch&
 }  // namespace
 
 void run_lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) noexcept {
-  if (w.kernel == Kernel::avx2)
+  if (w.kernel == Kernel::avx512)
+    avx512::lstm(w, ids, count, s);
+  else if (w.kernel == Kernel::avx2)
     avx2::lstm(w, ids, count, s);
   else
     lstm_generic(w, ids, count, s);
@@ -242,13 +461,9 @@ void for_each_hidden(const FrameFeatures& frame, int layer, Scratch& s, Visit vi
 // its neighbours' h: score_j = W_P h_j + b_P + sum over the K x K window of C_o h_(j+o), zero outside the grid
 // (PyTorch's Conv2d with padding K/2, a cross-correlation). C h for all regions is one [K*K, k] x [k, 196]
 // product; the window sum is then K*K additions per region.
-void context_scores(const AttentionWeights& a, const FrameFeatures& frame, int layer, int kernel, Scratch& s) {
-  s.q.noalias() = a.reminder * s.u;
-  s.q += a.reminder_bias;
-  for_each_hidden(frame, layer, s, [&](Eigen::Index j, const auto& h) { s.hidden.col(j) = h; });
-  s.scores.noalias() = s.hidden.transpose() * a.score;
-  s.scores.array() += a.score_bias;
-  tiled_product(a.context, s.hidden, s.context_dots);
+// scores[j] += the K x K window sum of dot(o, j') (window offset o, region j'), zero outside the grid.
+template <typename Dot>
+void add_window_sums(int kernel, Scratch& s, Dot dot) {
   const int pad = kernel / 2;
   for (int row = 0; row < kGridSize; ++row) {
     for (int col = 0; col < kGridSize; ++col) {
@@ -258,12 +473,44 @@ void context_scores(const AttentionWeights& a, const FrameFeatures& frame, int l
         if (r < 0 || r >= kGridSize) continue;
         for (int dx = 0; dx < kernel; ++dx) {
           const int c = col + dx - pad;
-          if (c >= 0 && c < kGridSize) sum += s.context_dots(dy * kernel + dx, r * kGridSize + c);
+          if (c >= 0 && c < kGridSize) sum += dot(dy * kernel + dx, r * kGridSize + c);
         }
       }
       s.scores[row * kGridSize + col] += sum;
     }
   }
+}
+
+void context_scores(const AttentionWeights& a, const FrameFeatures& frame, int layer, int kernel, Scratch& s) {
+  s.q.noalias() = a.reminder * s.u;
+  s.q += a.reminder_bias;
+  for_each_hidden(frame, layer, s, [&](Eigen::Index j, const auto& h) { s.hidden.col(j) = h; });
+  s.scores.noalias() = s.hidden.transpose() * a.score;
+  s.scores.array() += a.score_bias;
+  tiled_product(a.context, s.hidden, s.context_dots);
+  add_window_sums(kernel, s, [&](int o, int j) { return s.context_dots(o, j); });
+}
+
+// The same on the SIMD kernels, in the exponential form only: W_P h_j and every C_o h_j for all regions in one
+// pass over h (never stored), vectorised over regions. Returns false (nothing written) where that form is not
+// exact; the caller then runs context_scores.
+bool context_scores_simd(const Weights& w, const AttentionWeights& a, const FrameFeatures& frame, int layer,
+                         Scratch& s) {
+  const int d = w.dims.hidden_dim, k = w.dims.attention_dim, kernel = w.dims.context_kernel;
+  if (!frame.exp_exact[layer]) return false;
+  s.q = a.reminder_bias;
+  avx2::gemv(a.reminder.data(), k, d, k, s.u.data(), s.q.data(), true);
+  if (!avx2::exp_twice(s.q.data(), k, s.exp_q.data())) return false;
+  const int rows = 1 + kernel * kernel;
+  if (w.kernel == Kernel::avx512)
+    avx512::attention_dots_exp(frame.projected_exp_t[layer].data(), k, s.exp_q.data(), a.score_rows.data(), rows,
+                               s.dots.data());
+  else
+    avx2::attention_dots_exp(frame.projected_exp_t[layer].data(), k, s.exp_q.data(), a.score_rows.data(), rows,
+                             s.dots.data());
+  for (int j = 0; j < kNumRegions; ++j) s.scores[j] = s.dots(j, 0) + a.score_bias;
+  add_window_sums(kernel, s, [&](int o, int j) { return s.dots(j, 1 + o); });
+  return true;
 }
 
 }  // namespace
@@ -273,11 +520,12 @@ void attend(const Weights& w, const FrameFeatures& frame, int layer, int border,
   const AttentionWeights& a = w.attention[layer];
   const Matrix& projected = frame.projected[layer];
   const int d = w.dims.hidden_dim, k = w.dims.attention_dim;
+  const bool simd = w.kernel != Kernel::generic;
   // score_j = W_P tanh(W_I V_j + q) + b_P with q = W_Q u + b_Q: the frame half W_I V was computed by
   // encode_frame, the reminder half q is one GEMV.
   if (w.dims.context_kernel > 0) {
-    context_scores(a, frame, layer, w.dims.context_kernel, s);
-  } else if (w.kernel == Kernel::avx2) {
+    if (!simd || !context_scores_simd(w, a, frame, layer, s)) context_scores(a, frame, layer, w.dims.context_kernel, s);
+  } else if (simd) {
     s.q = a.reminder_bias;
     avx2::gemv(a.reminder.data(), k, d, k, s.u.data(), s.q.data(), true);
     if (!frame.exp_exact[layer] ||
@@ -295,7 +543,7 @@ void attend(const Weights& w, const FrameFeatures& frame, int layer, int border,
   softmax(attention, kNumRegions);
   border_filter(attention, border);
   // u_next = V p + u.
-  if (w.kernel == Kernel::avx2) {
+  if (simd) {
     avx2::gemv(frame.V.data(), d, kNumRegions, d, attention, s.u.data(), true);
   } else {
     s.v.noalias() = frame.V * p;
@@ -340,6 +588,66 @@ void border_filter(float* p, int border) noexcept {
   } else {
     for (int r = 0; r < kNumRegions; ++r) p[r] = in_border(r, border) ? 0.f : 1.f / inner_count;
   }
+}
+
+RecurrentProbe probe_recurrent(Weights& w, Recurrent candidate) {
+  // splitmix64: the same numbers from every standard library (std::*_distribution is implementation-defined).
+  std::uint64_t state = 0x243f6a8885a308d3ull;
+  auto next = [&state] {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  };
+  auto uniform = [&] { return (static_cast<double>(next() >> 11) + 0.5) * (1.0 / 9007199254740992.0); };
+  constexpr int kFrames = 2, kRemindersPerFrame = 32;
+  const Recurrent saved = w.precision;
+  RecurrentProbe probe;
+  FrameFeatures frame;
+  frame.resize(w.dims);
+  Scratch s;
+  s.resize(w.dims);
+  std::vector<float> features(kFeatureCount);
+  std::vector<std::int32_t> ids;
+  std::vector<float> a1(kNumRegions), a2(kNumRegions), b1(kNumRegions), b2(kNumRegions);
+  std::array<float, kNumTypes> pa{}, pb{};
+  auto run = [&](Recurrent precision, float* p1, float* p2, float* probabilities) {
+    w.precision = precision;
+    run_lstm(w, ids.data(), static_cast<int>(ids.size()), s);
+    attend(w, frame, 0, 0, p1, s);
+    attend(w, frame, 1, 0, p2, s);
+    answer(w, s, probabilities);
+  };
+  for (int f = 0; f < kFrames; ++f) {
+    // pool5-like: a rectified normal (Box-Muller), half zeros, as the benchmarks' synthetic frames.
+    for (float& v : features) {
+      const double n = std::sqrt(-2.0 * std::log(uniform())) * std::cos(6.283185307179586 * uniform());
+      v = static_cast<float>(std::max(0.0, 2.0 * n));
+    }
+    encode_frame(w, features.data(), frame);
+    for (int r = 0; r < kRemindersPerFrame; ++r) {
+      ids.resize(3 + next() % 10);
+      for (std::int32_t& id : ids) id = static_cast<std::int32_t>(2 + next() % static_cast<std::uint64_t>(w.dims.vocab_size - 2));
+      run(Recurrent::fp32, a1.data(), a2.data(), pa.data());
+      run(candidate, b1.data(), b2.data(), pb.data());
+      double l1 = 0, l2 = 0;
+      for (int j = 0; j < kNumRegions; ++j) {
+        l1 += std::fabs(double(a1[j]) - double(b1[j]));
+        l2 += std::fabs(double(a2[j]) - double(b2[j]));
+      }
+      probe.attention_l1 = std::max({probe.attention_l1, l1, l2});
+      int ta = 0, tb = 0;
+      for (int t = 0; t < kNumTypes; ++t) {
+        probe.probability = std::max(probe.probability, std::fabs(double(pa[t]) - double(pb[t])));
+        if (pa[t] > pa[ta]) ta = t;
+        if (pb[t] > pb[tb]) tb = t;
+      }
+      probe.type_changes += ta != tb;
+      ++probe.reminders;
+    }
+  }
+  w.precision = saved;
+  return probe;
 }
 
 }  // namespace h2rat::nn

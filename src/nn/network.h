@@ -23,6 +23,46 @@ constexpr int kAttentionLayers = 2;
 // Ring widths 0..6 leave at least the 2x2 centre of the 14x14 grid.
 constexpr int kMaxBorder = (kGridSize - 2) / 2;
 
+// Which implementation of the reminder path runs: chosen once per process from the CPU (cpu_kernel()), stored in
+// the Weights, and tested with a plain branch per reminder (no virtual call, no function pointer per token).
+enum class Kernel : std::uint8_t {
+  generic,  // portable C++/Eigen (SSE2 on x86-64): any CPU
+  avx2,     // AVX2 + FMA intrinsics (kernels_avx2.cpp), compiled for that ISA whatever the build flags
+  avx512,   // AVX-512 F/BW/VL/DQ intrinsics (kernels_avx512.cpp) for the recurrent products, the LSTM cell and
+            // the context attention; the AVX2 functions for the rest
+};
+// The widest kernel this CPU runs: avx512, else avx2 (AVX2 + FMA), else generic. H2RAT_NN_KERNEL=generic or
+// avx2 in the environment caps it (to compare the kernels on one machine, or to rule the wider ones out when
+// chasing a bug); a kernel the CPU lacks is never chosen, whatever the variable says.
+Kernel cpu_kernel() noexcept;
+const char* kernel_name(Kernel kernel) noexcept;
+bool cpu_supports(Kernel kernel) noexcept;
+
+// An array on 64-byte (cache-line) boundaries, zero-initialised and copyable, for weights the SIMD kernels stream.
+template <typename T>
+class AlignedArray {
+ public:
+  AlignedArray() = default;
+  explicit AlignedArray(std::size_t n);
+  AlignedArray(const AlignedArray& other);
+  AlignedArray& operator=(const AlignedArray& other);
+  AlignedArray(AlignedArray&& other) noexcept;
+  AlignedArray& operator=(AlignedArray&& other) noexcept;
+  ~AlignedArray();
+  T* data() noexcept { return data_; }
+  const T* data() const noexcept { return data_; }
+  std::size_t size() const noexcept { return size_; }
+
+ private:
+  T* data_ = nullptr;
+  std::size_t size_ = 0;
+};
+using AlignedFloats = AlignedArray<float>;
+extern template class AlignedArray<float>;
+extern template class AlignedArray<std::uint16_t>;
+extern template class AlignedArray<std::uint32_t>;
+extern template class AlignedArray<std::int8_t>;
+
 struct AttentionWeights {
   Matrix image;           // W_I [k, d]: applied to V once per frame (no bias)
   Matrix reminder;        // W_Q [k, d]
@@ -32,42 +72,31 @@ struct AttentionWeights {
   // Optional (ModelDims::position, context_kernel); empty when the model has no such term.
   Matrix position;        // P [k, 196], added to W_I V once per frame (free per reminder)
   Matrix context;         // C [K*K, k]: row a*K + b weighs h of the region (row + a - K/2, col + b - K/2)
+  // W_P and C stacked, row-major [1 + K*K, k] (row 0 = W_P): what the SIMD context kernels multiply h by.
+  AlignedFloats score_rows;
 };
 
-// Which implementation of the reminder path runs: chosen once per process from the CPU (cpu_kernel()), stored in
-// the Weights, and tested with a plain branch per reminder (no virtual call, no function pointer per token).
-enum class Kernel : std::uint8_t {
-  generic,  // portable C++/Eigen (SSE2 on x86-64): any CPU
-  avx2,     // AVX2 + FMA intrinsics (kernels_avx2.cpp), compiled for that ISA whatever the build flags
-};
-// avx2 when the CPU has AVX2 and FMA, else generic. H2RAT_NN_KERNEL=generic in the environment forces the
-// portable path (to compare the two, or to rule the SIMD kernels out when chasing a bug).
-Kernel cpu_kernel() noexcept;
-const char* kernel_name(Kernel kernel) noexcept;
-
-// A float array on 64-byte (cache-line) boundaries, copyable, for weights the SIMD kernels stream.
-class AlignedFloats {
- public:
-  AlignedFloats() = default;
-  explicit AlignedFloats(std::size_t n);
-  AlignedFloats(const AlignedFloats& other);
-  AlignedFloats& operator=(const AlignedFloats& other);
-  AlignedFloats(AlignedFloats&& other) noexcept;
-  AlignedFloats& operator=(AlignedFloats&& other) noexcept;
-  ~AlignedFloats();
-  float* data() noexcept { return data_; }
-  const float* data() const noexcept { return data_; }
-  std::size_t size() const noexcept { return size_; }
-
- private:
-  float* data_ = nullptr;
-  std::size_t size_ = 0;
-};
 
 // W_hh is stored in panels of kPanelRows gate rows: panel p holds rows [p R, p R + R) as d consecutive
 // columns of R floats, so one panel's product with h is a stream of contiguous loads into R / 8 AVX
 // accumulators. The 4d gate rows are padded with zero rows to a multiple of R.
 constexpr int kPanelRows = 64;
+
+// The compact forms of W_hh (Weights::precision; h2rat::Recurrent names them in the API), made at load from the
+// file's float32 weights, in the same 64-row panels and with float32 products (h in float, float
+// accumulators added to z in double every block of columns):
+//   fp16  each weight rounded to IEEE half (to nearest, ties to even), kPanelRows halves per column; widened by
+//         the F16C conversion instruction. Half the bytes, 8x the precision of bf16 (10 mantissa bits, not 7)
+//         for weights above 6e-5 (below, subnormal halves keep an absolute error under 3e-8).
+//   bf16  each weight rounded to bfloat16 (to nearest, ties to even). Panel p holds, per pair of columns
+//         (2m, 2m + 1), kPanelRows 32-bit words: the low half is row r's weight in column 2m, the high half in
+//         column 2m + 1. A weight is then a float with one AND (high) or one shift (low): no conversion
+//         instruction. An odd d gets a zero last column. Half the bytes of float32.
+//   int8  each weight q = round(w / s) in [-127, 127] with one scale s = max |w| / 127 per row and block of
+//         kInt8Block columns (the row's largest weight of the block keeps full 8-bit resolution). Panel p holds
+//         kPanelRows bytes per column; its scales are in Weights::recurrent_scale. A quarter of the bytes (plus 1/16
+//         for the scales at kInt8Block = 64).
+constexpr int kInt8Block = 64;
 
 struct Weights {
   ModelDims dims;
@@ -86,7 +115,15 @@ struct Weights {
   // only the product in float it is 2e-6. The element-wise part is O(d) per word against the product's
   // O(d^2), so double costs little.
   MatrixD input_table;
-  AlignedFloats recurrent;  // W_hh [4d, d] in panels (see kPanelRows); gate blocks i, f, g, o (PyTorch)
+  // W_hh [4d, d] in panels (see kPanelRows); gate blocks i, f, g, o (PyTorch). Only the panels of `precision`
+  // are kept once a model is loaded (the others are empty); the load-time tables below are made from the
+  // float32 panels before they go.
+  Recurrent precision = Recurrent::fp32;  // never Recurrent::automatic
+  AlignedFloats recurrent;                          // fp32
+  AlignedArray<std::uint16_t> recurrent_fp16;       // fp16
+  AlignedArray<std::uint32_t> recurrent_bf16;       // bf16 column pairs
+  AlignedArray<std::int8_t> recurrent_int8;         // int8 weights
+  AlignedFloats recurrent_scale;                    // int8 scales [panel][block][kPanelRows]
   // The LSTM state after the first word, per vocabulary word: h = c = 0 before it, so h_1, c_1 and the
   // recurrent half of the second word's gates, W_hh h_1, depend on that word alone. Column `id` holds
   // [h_1 (d), c_1 (d), W_hh h_1 (4d)] in double (the product exact rather than float32), so a reminder starts
@@ -104,11 +141,33 @@ struct Weights {
 
 // Packs the row-major PyTorch W_hh [4d, d] into w.recurrent's panels (w.dims must be set).
 void pack_recurrent(const float* weight_hh, Weights& w);
+// Makes the fp16, bf16 or int8 panels from w.recurrent (which stays); does not change w.precision.
+void pack_compact_recurrent(Weights& w, Recurrent precision);
+// Frees the panels of every precision but w.precision.
+void keep_only_recurrent(Weights& w);
+// An IEEE half's value (the portable kernel's widening of the fp16 panels).
+float fp16_to_float(std::uint16_t half) noexcept;
+// Weight bytes one W_hh pass reads in w.precision (scales included).
+double recurrent_pass_bytes(const Weights& w) noexcept;
+
+// How a compact precision's answers differ from fp32's (w.precision and its panels must be there: both are
+// kept while auto chooses). Seeded: two synthetic pool5-like frames and 64 reminders of 3 to 12 words drawn
+// from the whole vocabulary, the same for every model and machine.
+struct RecurrentProbe {
+  int reminders = 0;
+  int type_changes = 0;          // argmax type differs from fp32's
+  double attention_l1 = 0;       // the largest L1 distance over the 196 regions, either layer
+  double probability = 0;        // the largest |p - p_fp32| of a type
+};
+RecurrentProbe probe_recurrent(Weights& w, Recurrent candidate);
 
 constexpr double kMaxFirstWordTableBytes = 64.0 * 1024 * 1024;
 // Builds w.first_word from w.input_table and w.recurrent (call after both), or leaves it empty when it would
 // exceed kMaxFirstWordTableBytes.
 void build_first_word_table(Weights& w);
+
+// Fills each layer's score_rows from its score and context weights (call after they are set).
+void prepare_attention(Weights& w);
 
 // Builds the input table from the row-major PyTorch tensors embedding [V, E], W_ih [4d, E], b_ih, b_hh [4d].
 // Accumulates in double so the table is the correctly rounded value of each column.
@@ -124,9 +183,15 @@ struct FrameFeatures {
   // rounding) only while |W_I V| <= kExpFormLimit, which exp_exact says per layer; otherwise the kernel
   // uses projected and a full tanh.
   std::array<Matrix, kAttentionLayers> projected_exp;
+  // The same transposed, [kRegionStride, k]: column i holds e^(2 W_I V) of feature i for every region, padded
+  // with ones (finite; the padded regions' results are never read), for the SIMD kernels that vectorise over regions (context attention).
+  std::array<Matrix, kAttentionLayers> projected_exp_t;
   std::array<bool, kAttentionLayers> exp_exact{};
   void resize(const ModelDims& dims);
 };
+
+// The 196 regions padded to a multiple of 16 floats (one AVX-512 vector).
+constexpr int kRegionStride = 208;
 
 // |W_I V| and |q| up to this keep e^(2 W_I V) e^(2q) <= e^86 < FLT_MAX and >= e^-86 > FLT_MIN.
 constexpr float kExpFormLimit = 21.5f;
@@ -136,13 +201,14 @@ struct Scratch {
   VectorD gates, h, c;    // LSTM: z [4d padded to Weights::gate_rows], h, c [d]; R = h after the last token
   VectorD gate;           // [d], one activated gate at a time
   Vector recurrent;       // W_hh h in float, [gate_rows]
-  Vector h_float;         // h rounded to float, the product's input [d]
+  Vector h_float;         // h rounded to float, the product's input [d, padded with zeros to a multiple of 16]
   Vector u, q, v;         // attention query [d], W_Q u + b_Q [k], attended image vector [d]
   Vector exp_q;           // e^(2q) [k]
   Vector scores;          // [196]
   Vector logits;          // [4]
   Matrix hidden;          // h of every region [k, 196], kept only for a context term (else empty)
   Matrix context_dots;    // C h [K*K, 196]: each window offset's weights against each region's h
+  Matrix dots;            // SIMD kernels: [kRegionStride, 1 + K*K], column 0 W_P h_j, column 1 + o C_o h_j
   void resize(const ModelDims& dims);
 };
 

@@ -135,10 +135,22 @@ TEST(Allocations, TheCounterSeesAllocations) {
 
 // A model of realistic size, so that encode's products are big enough for Eigen's blocked GEMM (whose
 // packing buffers go to the heap when they exceed EIGEN_STACK_ALLOCATION_LIMIT).
+void check_no_allocation(const ModelDims& dims, Recurrent recurrent);
+
+// Every form of W_hh (and auto's choice) runs its own kernels: each is checked.
 void check_no_allocation(const ModelDims& dims) {
+  for (Recurrent r : {Recurrent::fp32, Recurrent::fp16, Recurrent::bf16, Recurrent::int8, Recurrent::automatic}) {
+    SCOPED_TRACE(recurrent_name(r));
+    check_no_allocation(dims, r);
+  }
+}
+
+void check_no_allocation(const ModelDims& dims, Recurrent recurrent) {
   const std::vector<std::uint8_t> bytes = testing::random_model(dims, 3).bytes();
   std::shared_ptr<const Model> model;
-  ASSERT_TRUE(Model::load_from_memory(bytes.data(), bytes.size(), model));
+  LoadOptions options;
+  options.recurrent = recurrent;
+  ASSERT_TRUE(Model::load_from_memory(bytes.data(), bytes.size(), model, options));
   Workspace ws(model);
   EncodedFrame frame(model);
   const std::vector<float> f1 = testing::random_features(1), f2 = testing::random_features(2);

@@ -1,13 +1,18 @@
-// The AVX2 kernels against the portable ones (src/nn/kernels_avx2.cpp vs the Eigen path in network.cpp) on the
-// cases the parity fixture does not reach: sizes that are not multiples of the SIMD widths (every tail loop),
-// and attention inputs too large for the exponential form of tanh (|W_I V| or |q| > kExpFormLimit), where the
-// AVX2 path must fall back to a full tanh. Skipped on CPUs without AVX2 + FMA.
+// The SIMD kernels (src/nn/kernels_avx2.cpp, kernels_avx512.cpp) against the portable one (the Eigen path in
+// network.cpp) on the cases the parity fixture does not reach: sizes that are not multiples of the SIMD widths
+// (every tail loop), attention inputs too large for the exponential form of tanh (|W_I V| or |q| >
+// kExpFormLimit), where the SIMD path must fall back to a full tanh, and the context attention. And every
+// compact form of W_hh (fp16, bf16, int8) on every kernel: R against a float64 LSTM run on the same rounded
+// weights (rounded here, independently of the engine's packing), the rest against the portable kernel, and
+// how far the answers move from fp32's. Fixed seeds; each SIMD kernel is skipped on a CPU without it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <string>
 
 #include "api/model_impl.h"
 #include "model_builder.h"
@@ -22,20 +27,70 @@ constexpr double kTolerance = 1e-5;  // the parity tests' relative tolerance, fo
 // kTolerance of the exact value, so they are within twice that of each other.
 constexpr double kCrossTolerance = 2 * kTolerance;
 constexpr double kFloor = 1e-7;
+// A compact form's R against float64 on the same rounded weights: its products sum in float over 64 columns
+// (kernels_avx2.cpp), 1e-7 or so absolute; rounding the weights moves R by 1e-4 to 1e-2 (CompactRecurrentStaysNearFp32),
+// so a wrong weight, column or scale fails this by orders of magnitude.
+constexpr double kCompactTolerance = 1e-6;
+
+double worst_absolute(const float* a, const float* b, int n) {
+  double w = 0;
+  for (int i = 0; i < n; ++i) w = std::max(w, std::fabs(double(a[i]) - double(b[i])));
+  return w;
+}
 
 // R from the model's own float32 tensors, in float64 (what the parity fixture's reference does in PyTorch).
-std::vector<double> reference_R(const testing::ModelSpec& spec, const std::vector<std::int32_t>& ids) {
+// W_hh as the compact form holds it, rounded by rules written here (not the engine's): row-major [4d, d] in double.
+std::vector<double> rounded_whh(const testing::ModelSpec& spec, Recurrent precision) {
+  const std::vector<float>& w = const_cast<testing::ModelSpec&>(spec).find("lstm.weight_hh_l0")->values;
+  const int d = spec.dims.hidden_dim;
+  std::vector<double> out(w.begin(), w.end());
+  if (precision == Recurrent::fp16) {
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      const std::uint16_t h = testing::float_to_half(w[i]);  // the test helper's own rounding
+      const int e = (h >> 10) & 31, m = h & 1023;
+      const double v = e == 0 ? std::ldexp(m, -24) : std::ldexp(1024 + m, e - 25);
+      out[i] = (h & 0x8000) ? -v : v;
+    }
+  } else if (precision == Recurrent::bf16) {
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      // Nearest of the two bf16 neighbours, ties to the even one.
+      std::uint32_t bits;
+      std::memcpy(&bits, &w[i], 4);
+      const std::uint32_t down = bits & 0xffff0000u, up = down + 0x10000u;
+      float fd, fu;
+      std::memcpy(&fd, &down, 4);
+      std::memcpy(&fu, &up, 4);
+      const double ed = std::fabs(double(w[i]) - fd), eu = std::fabs(double(fu) - w[i]);
+      out[i] = (ed < eu || (ed == eu && ((down >> 16) & 1) == 0)) ? fd : fu;
+    }
+  } else if (precision == Recurrent::int8) {
+    for (int r = 0; r < 4 * d; ++r)
+      for (int c0 = 0; c0 < d; c0 += nn::kInt8Block) {
+        const int c1 = std::min(d, c0 + nn::kInt8Block);
+        float top = 0;
+        for (int c = c0; c < c1; ++c) top = std::max(top, std::fabs(w[r * d + c]));
+        const float scale = top / 127.f;
+        for (int c = c0; c < c1; ++c)
+          out[r * d + c] = scale > 0 ? double(std::nearbyint(w[r * d + c] / scale)) * double(scale) : 0.0;
+      }
+  }
+  return out;
+}
+
+std::vector<double> reference_R(const testing::ModelSpec& spec, const std::vector<std::int32_t>& ids,
+                                Recurrent precision = Recurrent::fp32) {
   const int E = spec.dims.embed_dim, d = spec.dims.hidden_dim;
   auto t = [&](const char* name) { return const_cast<testing::ModelSpec&>(spec).find(name)->values; };
-  const std::vector<float> emb = t("embedding.weight"), wih = t("lstm.weight_ih_l0"), whh = t("lstm.weight_hh_l0"),
+  const std::vector<float> emb = t("embedding.weight"), wih = t("lstm.weight_ih_l0"),
                            bih = t("lstm.bias_ih_l0"), bhh = t("lstm.bias_hh_l0");
+  const std::vector<double> whh = rounded_whh(spec, precision);
   std::vector<double> h(d, 0.0), c(d, 0.0), z(4 * d);
   auto sigmoid = [](double x) { return 1.0 / (1.0 + std::exp(-x)); };
   for (std::int32_t id : ids) {
     for (int r = 0; r < 4 * d; ++r) {
       double sum = double(bih[r]) + double(bhh[r]);
       for (int e = 0; e < E; ++e) sum += double(wih[r * E + e]) * double(emb[id * E + e]);
-      for (int j = 0; j < d; ++j) sum += double(whh[r * d + j]) * h[j];
+      for (int j = 0; j < d; ++j) sum += whh[r * d + j] * h[j];
       z[r] = sum;
     }
     for (int j = 0; j < d; ++j) {
@@ -57,10 +112,12 @@ double worst_relative(const float* a, const float* b, int n) {
   return w;
 }
 
-std::shared_ptr<const Model> load(const testing::ModelSpec& spec) {
+std::shared_ptr<const Model> load(const testing::ModelSpec& spec, Recurrent precision = Recurrent::fp32) {
   const std::vector<std::uint8_t> bytes = spec.bytes();
   std::shared_ptr<const Model> model;
-  const Status s = Model::load_from_memory(bytes.data(), bytes.size(), model);
+  LoadOptions options;
+  options.recurrent = precision;
+  const Status s = Model::load_from_memory(bytes.data(), bytes.size(), model, options);
   EXPECT_TRUE(s) << s.message();
   return model;
 }
@@ -90,30 +147,55 @@ Outputs run(const nn::Weights& w, const nn::FrameFeatures& frame, const std::vec
   return o;
 }
 
-// Runs both kernels on the same weights and frame: R against the float64 reference, the rest against each other.
-void expect_kernels_agree(const testing::ModelSpec& spec, bool expect_exp_form) {
-  if (!nn::avx2::cpu_has_avx2_fma()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
-  const std::shared_ptr<const Model> model = load(spec);
+std::vector<nn::Kernel> simd_kernels() {
+  std::vector<nn::Kernel> kernels;
+  for (nn::Kernel k : {nn::Kernel::avx2, nn::Kernel::avx512})
+    if (nn::cpu_supports(k)) kernels.push_back(k);
+  return kernels;
+}
+
+std::vector<std::int32_t> test_ids(const Model& model) {
+  std::vector<std::int32_t> ids;
+  for (int t = 0; t < 13; ++t) ids.push_back(2 + (t * 5) % (model.dims().vocab_size - 2));
+  return ids;
+}
+
+// Runs every SIMD kernel and the portable one on the same weights (W_hh in `precision`) and frame: R against the
+// float64 reference on the same rounded weights, the rest against the portable kernel.
+void expect_kernels_agree(const testing::ModelSpec& spec, bool expect_exp_form,
+                          Recurrent precision = Recurrent::fp32) {
+  const std::vector<nn::Kernel> kernels = simd_kernels();
+  if (kernels.empty()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
+  const std::shared_ptr<const Model> model = load(spec, precision);
   ASSERT_TRUE(model);
-  nn::Weights fast = model->impl().weights, portable = model->impl().weights;
-  fast.kernel = nn::Kernel::avx2;
+  ASSERT_EQ(model->recurrent(), precision);
+  nn::Weights portable = model->impl().weights;
   portable.kernel = nn::Kernel::generic;
   nn::FrameFeatures frame;
   frame.resize(model->dims());
   const std::vector<float> features = testing::random_features(5);
-  nn::encode_frame(fast, features.data(), frame);
+  nn::encode_frame(portable, features.data(), frame);
   EXPECT_EQ(frame.exp_exact[0], expect_exp_form);
-  std::vector<std::int32_t> ids;
-  for (int t = 0; t < 13; ++t) ids.push_back(2 + (t * 5) % (model->dims().vocab_size - 2));
-  const Outputs a = run(fast, frame, ids), b = run(portable, frame, ids);
+  const std::vector<std::int32_t> ids = test_ids(*model);
+  const Outputs b = run(portable, frame, ids);
   const int d = model->dims().hidden_dim;
-  const std::vector<double> R = reference_R(spec, ids);
+  const std::vector<double> R = reference_R(spec, ids, precision);
   std::vector<float> R_float(R.begin(), R.end());
-  EXPECT_LE(worst_relative(a.R.data(), R_float.data(), d), kTolerance) << "avx2";
-  EXPECT_LE(worst_relative(b.R.data(), R_float.data(), d), kTolerance) << "generic";
-  EXPECT_LE(worst_relative(a.p1.data(), b.p1.data(), kNumRegions), kCrossTolerance);
-  EXPECT_LE(worst_relative(a.p2.data(), b.p2.data(), kNumRegions), kCrossTolerance);
-  EXPECT_LE(worst_relative(a.probabilities.data(), b.probabilities.data(), kNumTypes), kCrossTolerance);
+  auto R_error = [&](const Outputs& o) {
+    return precision == Recurrent::fp32 ? worst_relative(o.R.data(), R_float.data(), d) / kTolerance
+                                        : worst_absolute(o.R.data(), R_float.data(), d) / kCompactTolerance;
+  };
+  EXPECT_LE(R_error(b), 1.0) << "generic, in units of the tolerance";
+  for (nn::Kernel kernel : kernels) {
+    SCOPED_TRACE(nn::kernel_name(kernel));
+    nn::Weights fast = model->impl().weights;
+    fast.kernel = kernel;
+    const Outputs a = run(fast, frame, ids);
+    EXPECT_LE(R_error(a), 1.0) << "in units of the tolerance";
+    EXPECT_LE(worst_relative(a.p1.data(), b.p1.data(), kNumRegions), kCrossTolerance);
+    EXPECT_LE(worst_relative(a.p2.data(), b.p2.data(), kNumRegions), kCrossTolerance);
+    EXPECT_LE(worst_relative(a.probabilities.data(), b.probabilities.data(), kNumTypes), kCrossTolerance);
+  }
 }
 
 ModelDims odd_dims() {
@@ -125,15 +207,92 @@ ModelDims odd_dims() {
   return d;
 }
 
-TEST(Kernels, Avx2MatchesGenericOnOddSizes) { expect_kernels_agree(testing::random_model(odd_dims(), 3), true); }
+TEST(Kernels, SimdMatchesGenericOnOddSizes) { expect_kernels_agree(testing::random_model(odd_dims(), 3), true); }
 
-TEST(Kernels, Avx2MatchesGenericOnTheTrainerSize) {
+ModelDims trainer_dims() {
   ModelDims d;
   d.vocab_size = 40;
   d.embed_dim = 64;
   d.hidden_dim = 256;
   d.attention_dim = 128;
-  expect_kernels_agree(testing::random_model(d, 4), true);
+  return d;
+}
+
+TEST(Kernels, SimdMatchesGenericOnTheTrainerSize) { expect_kernels_agree(testing::random_model(trainer_dims(), 4), true); }
+
+// The context attention (the SIMD kernels' own dot-product kernel) with both window sizes, and the position term.
+TEST(Kernels, SimdMatchesGenericWithContext) {
+  for (int window : {3, 5}) {
+    SCOPED_TRACE(window);
+    ModelDims d = odd_dims();
+    d.context_kernel = window;
+    d.position = 1;
+    testing::ModelSpec spec = testing::random_model(d, 11);
+    scale(spec, "attention.0.context.weight", 10.f);  // random_model draws C small: make it matter
+    scale(spec, "attention.1.context.weight", 10.f);
+    expect_kernels_agree(spec, true);
+    d = trainer_dims();
+    d.context_kernel = window;
+    d.position = 1;
+    expect_kernels_agree(testing::random_model(d, 12), true);
+  }
+}
+
+TEST(Kernels, LargeImageProjectionFallsBackToTanhWithContext) {
+  ModelDims d = odd_dims();
+  d.context_kernel = 3;
+  testing::ModelSpec spec = testing::random_model(d, 13);
+  scale(spec, "attention.0.image.weight", 60.f);
+  expect_kernels_agree(spec, false);
+}
+
+// Every compact form on every kernel, on odd sizes (every tail: an odd d pads bf16's last column pair) and on the
+// trainer size: R within 1e-5 of float64 on the same rounded weights.
+TEST(Kernels, CompactRecurrentMatchesItsReference) {
+  for (Recurrent precision : {Recurrent::fp16, Recurrent::bf16, Recurrent::int8}) {
+    SCOPED_TRACE(recurrent_name(precision));
+    expect_kernels_agree(testing::random_model(odd_dims(), 21), true, precision);
+    expect_kernels_agree(testing::random_model(trainer_dims(), 22), true, precision);
+    ModelDims d = trainer_dims();
+    d.hidden_dim = 200;  // 3 int8 blocks and an 8-column tail, 100 bf16 pairs, 800 gate rows: a padded panel
+    d.context_kernel = 3;
+    expect_kernels_agree(testing::random_model(d, 23), true, precision);
+  }
+}
+
+// How far each compact form moves the answers from fp32's, per kernel, on a trainer-size head: a bound that
+// fails if the rounding were much coarser than the form says (an int8 scale off by 2x, bf16 truncation...).
+TEST(Kernels, CompactRecurrentStaysNearFp32) {
+  const testing::ModelSpec spec = testing::random_model(trainer_dims(), 31);
+  const std::shared_ptr<const Model> reference = load(spec);
+  ASSERT_TRUE(reference);
+  const std::vector<std::int32_t> ids = test_ids(*reference);
+  std::vector<nn::Kernel> kernels = simd_kernels();
+  kernels.push_back(nn::Kernel::generic);
+  struct Bound {
+    Recurrent precision;
+    double R;  // largest |R - R_fp32|
+  };
+  for (const Bound& bound : {Bound{Recurrent::fp16, 2e-5}, Bound{Recurrent::bf16, 2e-4}, Bound{Recurrent::int8, 5e-4}}) {
+    const std::shared_ptr<const Model> model = load(spec, bound.precision);
+    ASSERT_TRUE(model);
+    for (nn::Kernel kernel : kernels) {
+      SCOPED_TRACE(std::string(recurrent_name(bound.precision)) + " " + nn::kernel_name(kernel));
+      nn::Weights w = model->impl().weights, w32 = reference->impl().weights;
+      w.kernel = w32.kernel = kernel;
+      nn::FrameFeatures frame;
+      frame.resize(model->dims());
+      const std::vector<float> features = testing::random_features(6);
+      nn::encode_frame(w32, features.data(), frame);
+      const Outputs a = run(w, frame, ids), b = run(w32, frame, ids);
+      double dR = 0, moved = 0;
+      for (int j = 0; j < model->dims().hidden_dim; ++j) dR = std::max(dR, std::fabs(double(a.R[j]) - b.R[j]));
+      for (int j = 0; j < kNumRegions; ++j) moved += std::fabs(double(a.p2[j]) - b.p2[j]);
+      if (getenv("H2RAT_KERNEL_TEST_VERBOSE")) std::printf("max |dR| %.3g, attention L1 %.3g\n", dR, moved);
+      EXPECT_LE(dR, bound.R);
+      EXPECT_GT(dR, 0.0) << "the compact form should round something";
+    }
+  }
 }
 
 TEST(Kernels, LargeImageProjectionFallsBackToTanh) {
@@ -147,6 +306,16 @@ TEST(Kernels, LargeQueryFallsBackToTanh) {
   scale(spec, "attention.0.reminder.bias", 200.f);  // |q| beyond kExpFormLimit
   scale(spec, "attention.1.reminder.weight", 200.f);
   expect_kernels_agree(spec, true);
+}
+
+TEST(Kernels, ExpTwiceMatchesStdExp) {
+  if (!nn::avx2::cpu_has_avx2_fma()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
+  std::vector<float> q(77), out(77);
+  for (int i = 0; i < 77; ++i) q[i] = -21.5f + 43.f * i / 76.f;
+  ASSERT_TRUE(nn::avx2::exp_twice(q.data(), 77, out.data()));
+  for (int i = 0; i < 77; ++i) EXPECT_NEAR(out[i] / std::exp(2.0 * q[i]), 1.0, 4e-7) << q[i];
+  q[40] = 21.6f;
+  EXPECT_FALSE(nn::avx2::exp_twice(q.data(), 77, out.data()));
 }
 
 TEST(Kernels, ExpFormScoresEqualTanhScores) {

@@ -48,7 +48,7 @@ std::vector<float> check_schema(const json& j, bool batch) {
   for (auto it = j.begin(); it != j.end(); ++it) keys.insert(it.key());
   std::set<std::string> expected{"type", "probabilities", "attention", "attention_layer1", "focus", "correction",
                                  "tokens", "unknown_words", "timing_ms", "backend", "precision", "algorithm",
-                                 "isa"};
+                                 "isa", "recurrent", "reminder_kernel"};
   if (batch) expected.insert({"line", "truncated"});
   EXPECT_EQ(keys, expected);
   double psum = 0;

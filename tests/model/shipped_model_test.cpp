@@ -8,7 +8,11 @@
 // grown by one region (a backend's rounding may move a peak to a neighbour, not across the frame).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -102,6 +106,64 @@ TEST(ShippedModel, AnswersTheCommittedFramesAsShipped) {
     EXPECT_TRUE(near_region(peak, c.human_region)) << "attention peak at region " << peak;
   }
   EXPECT_EQ(types.size(), 4u) << "the cases must cover the four types";
+}
+
+// The compact forms of W_hh on the same cases, against fp32 on the same features: auto (what the CLIs run) must
+// give the same type everywhere and move neither attention layer by more than 1e-3 (L1 over the 196 regions);
+// every form must keep the type. The numbers each form reaches are in docs/benchmarks.md.
+TEST(ShippedModel, CompactRecurrentKeepsTheAnswers) {
+  std::shared_ptr<const h2rat::Model> fp32;
+  ASSERT_TRUE(h2rat::Model::load(kModel, fp32));
+  std::unique_ptr<h2rat::FrameEncoder> encoder;
+  if (h2rat::Status s = h2rat::FrameEncoder::open(h2rat::EncoderOptions{}, encoder); !s)
+    GTEST_SKIP() << "no VGG16 trunk (run third_party_weights/get-vgg16-trunk.sh): " << s.message();
+  const std::vector<RegressionCase> cases = load_cases();
+  std::map<std::string, std::vector<float>> features;
+  for (const RegressionCase& c : cases) {
+    if (features.count(c.frame)) continue;
+    const cv::Mat image = cv::imread(std::string(H2RAT_TEST_DIR) + "/frames/" + c.frame, cv::IMREAD_COLOR);
+    ASSERT_FALSE(image.empty());
+    std::vector<float>& f = features[c.frame];
+    f.resize(h2rat::kFeatureCount);
+    ASSERT_TRUE(encoder->encode(image, f.data()));
+  }
+  for (h2rat::Recurrent form : {h2rat::Recurrent::automatic, h2rat::Recurrent::fp16, h2rat::Recurrent::bf16,
+                                h2rat::Recurrent::int8}) {
+    SCOPED_TRACE(h2rat::recurrent_name(form));
+    h2rat::LoadOptions options;
+    options.recurrent = form;
+    std::shared_ptr<const h2rat::Model> model;
+    ASSERT_TRUE(h2rat::Model::load(kModel, model, options));
+    if (form == h2rat::Recurrent::automatic) {
+      EXPECT_NE(model->recurrent(), h2rat::Recurrent::automatic);
+      std::printf("auto: %s\n", model->recurrent_choice().c_str());
+    }
+    h2rat::Workspace ws(model), ws32(fp32);
+    h2rat::EncodedFrame frame(model), frame32(fp32);
+    h2rat::Assessment a, a32;
+    double worst = 0;
+    for (const RegressionCase& c : cases) {
+      SCOPED_TRACE(c.frame + " / " + c.reminder);
+      const std::vector<float>& f = features[c.frame];
+      ASSERT_TRUE(ws.encode(f.data(), f.size(), frame));
+      ASSERT_TRUE(ws32.encode(f.data(), f.size(), frame32));
+      ASSERT_TRUE(ws.assess(frame, c.reminder, a));
+      ASSERT_TRUE(ws32.assess(frame32, c.reminder, a32));
+      EXPECT_EQ(a.type, a32.type);
+      double l1 = 0, l1_first = 0;
+      for (int r = 0; r < h2rat::kNumRegions; ++r) {
+        l1 += std::fabs(double(a.attention[r]) - a32.attention[r]);
+        l1_first += std::fabs(double(a.attention_layer1[r]) - a32.attention_layer1[r]);
+      }
+      worst = std::max({worst, l1, l1_first});
+      if (form == h2rat::Recurrent::automatic) {
+        EXPECT_LE(l1, 1e-3);
+        EXPECT_LE(l1_first, 1e-3);
+      }
+    }
+    std::printf("%s (runs %s): largest attention L1 from fp32 over %zu cases, either layer: %.3g\n",
+                h2rat::recurrent_name(form), h2rat::recurrent_name(model->recurrent()), cases.size(), worst);
+  }
 }
 
 }  // namespace

@@ -22,10 +22,14 @@ struct Truth {
   std::vector<Assessment> answers;
 };
 
-const Truth& truth() {
-  static const Truth* t = [] {
+// The single-threaded answers, per form of W_hh (each made once).
+const Truth& truth(Recurrent recurrent = Recurrent::fp32) {
+  static const Truth* cache[5] = {};
+  const Truth*& t = cache[static_cast<int>(recurrent)];
+  if (t) return *t;
+  t = [recurrent] {
     auto* truth = new Truth;
-    truth->model = workload_model();
+    truth->model = workload_model(recurrent);
     if (!truth->model) return truth;
     truth->reminders = workload_reminders();
     Workspace ws(truth->model);
@@ -64,8 +68,7 @@ TEST(Concurrency, WorkloadIsWellFormed) {
   EXPECT_GE(types_seen, 2);
 }
 
-TEST(Concurrency, EightThreadsOneModelBitIdentical) {
-  const Truth& t = truth();
+void expect_threads_bit_identical(const Truth& t) {
   ASSERT_EQ(t.answers.size(), static_cast<std::size_t>(kReminderCount));
   constexpr int kThreads = 8;
   const auto features = workload_features();
@@ -106,6 +109,19 @@ TEST(Concurrency, EightThreadsOneModelBitIdentical) {
     EXPECT_EQ(failures[th], 0) << "thread " << th;
     EXPECT_EQ(mismatches[th], 0) << "thread " << th << ", first at reminder " << first_bad[th] << ": '"
                                  << (first_bad[th] >= 0 ? t.reminders[first_bad[th]] : "") << "'";
+  }
+}
+
+TEST(Concurrency, EightThreadsOneModelBitIdentical) { expect_threads_bit_identical(truth()); }
+
+// The compact forms of W_hh and auto's choice: the same, bit for bit, whatever the threads do.
+TEST(Concurrency, EightThreadsOneModelBitIdenticalCompactRecurrent) {
+  for (Recurrent r : {Recurrent::fp16, Recurrent::bf16, Recurrent::int8, Recurrent::automatic}) {
+    SCOPED_TRACE(recurrent_name(r));
+    const Truth& t = truth(r);
+    ASSERT_NE(t.model, nullptr);
+    if (r != Recurrent::automatic) ASSERT_EQ(t.model->recurrent(), r);
+    expect_threads_bit_identical(t);
   }
 }
 

@@ -29,7 +29,7 @@ inline const std::vector<std::string>& workload_words() {
   return words;
 }
 
-inline std::shared_ptr<const Model> workload_model() {
+inline std::shared_ptr<const Model> workload_model(Recurrent recurrent = Recurrent::fp32) {
   ModelDims dims;
   dims.vocab_size = static_cast<int>(workload_words().size());
   dims.embed_dim = 24;
@@ -43,7 +43,9 @@ inline std::shared_ptr<const Model> workload_model() {
       R"([[0.25,0.25,0.5],[0.5,0.25,0.25]],[[0.1,0.8,0.1],[0.4,0.4,0.2]]]})";
   const std::vector<std::uint8_t> bytes = spec.bytes();
   std::shared_ptr<const Model> model;
-  const Status st = Model::load_from_memory(bytes.data(), bytes.size(), model);
+  LoadOptions options;
+  options.recurrent = recurrent;
+  const Status st = Model::load_from_memory(bytes.data(), bytes.size(), model, options);
   if (!st) std::fprintf(stderr, "reliability workload: the model does not load: %s\n", st.message());
   return model;
 }
