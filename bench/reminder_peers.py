@@ -11,13 +11,19 @@ Assess benchmark: the public Workspace::assess, tokenizer included); PyTorch is 
   eager (module)  the reference module's own encode_reminder (nn.LSTM on a packed sequence, as trained)
   eager           nn.LSTM on the embedded ids directly (batch 1 needs no packing): the fastest eager form
   TorchScript     the eager path scripted and frozen (torch.jit.script + torch.jit.freeze)
-The ratios use the faster of the two eager forms. The answers of every engine are compared with ours.
+The ratios use the faster of the two eager forms. The answers of every engine are compared with ours. The
+PyTorch paths include the model's optional attention terms (position, context convolution) when it has them.
+Ours runs W_hh in the --recurrent form (default auto, what the CLIs run); every form (fp32, fp16, bf16, int8)
+is timed in the same run, each with its W_hh bytes per reminder and the bandwidth floor of that traffic at the
+streaming rate the same binary measures for a buffer of that size. --memory-load runs a process that streams
+memory beside both engines the whole time (a controller sharing the machine with other work).
 
 Without --model the script writes random models (seed 0, tools/h2rat_py/model.py) of two sizes: the
 trainer's defaults (tools/train/train.py: embed 64, hidden 256, attention 128) and the issue's large one
 (embed 300, hidden = attention = 512).
 
     /usr/bin/python3 bench/reminder_peers.py --build-dir build-perf [--model M.safetensors ...] [--json]
+                                             [--recurrent auto|fp32|fp16|bf16|int8] [--memory-load]
 """
 from __future__ import annotations
 
@@ -48,6 +54,10 @@ WORDS = ("the gripper is too high lower arm a bit your fingers will not close ar
          "plate grab handle wrong move hand turn wrist rotate box bottle push pull table shelf next to behind "
          "front place red blue green object pick up do are you going lid mug spoon drawer left right low of "
          "bowl knock over").split()
+FORMS = ("fp32", "fp16", "bf16", "int8")  # reminder_bench's Assess/<form> and Lstm/<kernel>/<form>
+# --memory-load: a second process copying 256 MiB arrays back and forth, so that it streams memory on the other
+# core (and evicts the shared L3) while both engines run.
+STREAMER = "import numpy as np\na = np.ones(1 << 25)\nb = np.empty_like(a)\nwhile True:\n    np.copyto(b, a)\n"
 SIZES = {"trainer": dict(embed_dim=64, hidden_dim=256, attention_dim=128),
          "large": dict(embed_dim=300, hidden_dim=512, attention_dim=512)}
 
@@ -123,6 +133,10 @@ class ReminderPath(torch.nn.Module):
         # the frame half too (and calls untyped helpers).
         self.reminder1, self.score1 = net.attention[0].reminder, net.attention[0].score
         self.reminder2, self.score2 = net.attention[1].reminder, net.attention[1].score
+        # The optional context term (a K x K convolution over the grid of h): the shipped model has it.
+        self.has_context: bool = net.attention[0].context is not None
+        self.context1 = net.attention[0].context if self.has_context else torch.nn.Identity()
+        self.context2 = net.attention[1].context if self.has_context else torch.nn.Identity()
         self.answer = net.answer
         self.border = border
         self.register_buffer("mask", h2m.border_mask(border) if border > 0 else torch.ones(196))
@@ -135,19 +149,31 @@ class ReminderPath(torch.nn.Module):
         uniform = self.mask / self.mask.sum()
         return torch.where(total > 0, kept / torch.where(total > 0, total, torch.ones_like(total)), uniform)
 
+    def scores1(self, h: torch.Tensor) -> torch.Tensor:
+        s = self.score1(h).squeeze(-1)
+        if self.has_context:
+            s = s + self.context1(h.transpose(1, 2).reshape(h.shape[0], h.shape[2], 14, 14)).reshape(h.shape[0], 196)
+        return s
+
+    def scores2(self, h: torch.Tensor) -> torch.Tensor:
+        s = self.score2(h).squeeze(-1)
+        if self.has_context:
+            s = s + self.context2(h.transpose(1, 2).reshape(h.shape[0], h.shape[2], 14, 14)).reshape(h.shape[0], 196)
+        return s
+
     def forward(self, ids: torch.Tensor, V: torch.Tensor, wiv1: torch.Tensor, wiv2: torch.Tensor) -> torch.Tensor:
         _, (h, _) = self.lstm(self.embedding(ids))
         u = h[-1]
-        p = F.softmax(self.score1(torch.tanh(wiv1 + self.reminder1(u)[:, None, :])).squeeze(-1), dim=-1)
+        p = F.softmax(self.scores1(torch.tanh(wiv1 + self.reminder1(u)[:, None, :])), dim=-1)
         u = torch.bmm(self.filter(p)[:, None, :], V).squeeze(1) + u
-        p = F.softmax(self.score2(torch.tanh(wiv2 + self.reminder2(u)[:, None, :])).squeeze(-1), dim=-1)
+        p = F.softmax(self.scores2(torch.tanh(wiv2 + self.reminder2(u)[:, None, :])), dim=-1)
         u = torch.bmm(self.filter(p)[:, None, :], V).squeeze(1) + u
         return F.softmax(self.answer(u), dim=-1)
 
 
-def run_ours(bench: str, model: str, features: str, reminder: str, min_time: float) -> dict:
+def run_ours(bench: str, model: str, features: str, reminder: str, min_time: float, recurrent: str) -> dict:
     cmd = [bench, "--model", model, "--features", features, "--reminder", reminder, "--json",
-           f"--benchmark_min_time={min_time}"]
+           f"--benchmark_min_time={min_time}", "--recurrent", recurrent]
     log("  ours: " + " ".join(cmd))
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     report = json.loads(out)
@@ -163,13 +189,13 @@ def run_pytorch(model: str, features: np.ndarray, reminder: str, calls: int) -> 
     ids_list = text.encode(text.tokenize(reminder, info["max_tokens"]), info["vocabulary"])
     with torch.inference_mode():
         V = net.encode_frame(torch.from_numpy(features)[None])  # [1, 196, d]: the frame half, not timed
-        wiv = [layer.image(V) for layer in net.attention]
+        wiv = [layer.image_term(V) for layer in net.attention]  # W_I V (+ the position term P): per frame
         ids = torch.tensor([ids_list])
         lengths = torch.tensor([len(ids_list)])
 
         def attention_and_answer(u):
             for layer, w in zip(net.attention, wiv):
-                p = F.softmax(layer.score(torch.tanh(w + layer.reminder(u)[:, None, :])).squeeze(-1), dim=-1)
+                p = F.softmax(layer.scores(torch.tanh(w + layer.reminder(u)[:, None, :])), dim=-1)
                 u = torch.bmm(h2m.border_filter(p, border)[:, None, :], V).squeeze(1) + u
             return F.softmax(net.answer(u), dim=-1)
 
@@ -202,6 +228,10 @@ def main() -> int:
     ap.add_argument("--calls", type=int, default=1000, help="timed PyTorch calls per engine and model")
     ap.add_argument("--min-time", type=float, default=1.0, help="Google Benchmark seconds per benchmark")
     ap.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    ap.add_argument("--recurrent", default="auto", choices=("auto",) + FORMS,
+                    help="the form of W_hh of our headline Assess (every form is timed too)")
+    ap.add_argument("--memory-load", action="store_true",
+                    help="run a process that streams memory (256 MiB copies) beside both engines the whole time")
     ap.add_argument("--allow-reference-blas", action="store_true",
                     help="run even if torch is not on OpenBLAS (the ratios would then flatter us)")
     args = ap.parse_args()
@@ -215,6 +245,10 @@ def main() -> int:
         log(f"torch is not using OpenBLAS ({blas['libraries']}; sgemm {blas['sgemm_512_gflops_1thread']:.1f} "
             "GFLOP/s): install libopenblas0-pthread or pass --allow-reference-blas")
         return 3
+    streamer = None
+    if args.memory_load:
+        streamer = subprocess.Popen([sys.executable, "-c", STREAMER])
+        time.sleep(2.0)  # let it allocate and start streaming
     load_start = load_average()
     work = tempfile.mkdtemp(prefix="h2rat-reminder-peers-")
     features = make_features()
@@ -233,10 +267,11 @@ def main() -> int:
                            f"k {SIZES[size]['attention_dim']})", path))
 
     report = {"cpu": cpu_name(), "logical_cpus": os.cpu_count(), "load_average_start": load_start,
-              "blas": blas, "reminder": args.reminder, "threads": 1, "models": []}
+              "blas": blas, "reminder": args.reminder, "threads": 1, "memory_load": bool(streamer),
+              "recurrent_asked": args.recurrent, "models": []}
     for name, path in models:
         log(f"{name}: {path}")
-        ours = run_ours(bench, path, features_path, args.reminder, args.min_time)
+        ours = run_ours(bench, path, features_path, args.reminder, args.min_time, args.recurrent)
         torch_result = run_pytorch(path, features, args.reminder, args.calls)
         ctx, b = ours["context"], ours["benchmarks"]
         assess = b["Assess"]
@@ -251,6 +286,7 @@ def main() -> int:
         stream_w = stream.get(f"StreamRead/{max(4, recurrent_kib)}")
         entry = {
             "name": name, "path": path, "dims": ctx["dims"], "tokens": int(ctx["tokens"]), "kernel": ctx["kernel"],
+            "recurrent": ctx["recurrent"], "recurrent_choice": ctx["recurrent_choice"],
             "ours": {"median_us": assess["median_us"], "p10_us": assess["p10_us"], "p90_us": assess["p90_us"],
                      "cpu_median_us": assess["cpu_median_us"],
                      "lstm_median_us": b.get(f"Lstm/{ctx['kernel']}", {}).get("median_us"),
@@ -297,14 +333,36 @@ def main() -> int:
                 entry["bandwidth_floor_us"] = traffic / (bw * 1e9) * 1e6
                 entry["lstm_products_fraction_of_stream_bandwidth"] = entry["lstm_products_GB_per_s"] / bw
                 entry["assess_over_floor"] = assess["median_us"] / entry["bandwidth_floor_us"]
+        # Every form of W_hh: the whole path, its LSTM, its weight bytes and the bandwidth floor of its products.
+        best_eager_us = engines[best_eager]["median_us"]
+        entry["forms"] = {}
+        for form in FORMS:
+            a = b.get(f"Assess/{form}")
+            if not a:
+                continue
+            pass_bytes = float(ctx[f"recurrent_pass_bytes_{form}"])
+            lstm = b.get(f"Lstm/{kern}" if form == "fp32" else f"Lstm/{kern}/{form}", {})
+            sw = stream.get(f"StreamRead/{max(4, int(pass_bytes / 1024))}")
+            f = {"median_us": a["median_us"], "cpu_median_us": a["cpu_median_us"], "p90_us": a["p90_us"],
+                 "lstm_median_us": lstm.get("median_us"), "recurrent_pass_bytes": pass_bytes,
+                 "recurrent_bytes_per_reminder": pass_bytes * passes,
+                 "ratio_eager_over_ours": best_eager_us / a["median_us"]}
+            if sw:
+                f["stream_read_GB_per_s"] = sw["bytes_per_second"] / 1e9
+                f["bandwidth_floor_us"] = pass_bytes * passes / sw["bytes_per_second"] * 1e6
+            entry["forms"][form] = f
         report["models"].append(entry)
     report["load_average_end"] = load_average()
+    if streamer:
+        streamer.kill()
+        streamer.wait()
 
     if args.json:
         print(json.dumps(report, indent=1))
         return 0
     print(f"CPU: {report['cpu']}, {report['logical_cpus']} logical CPUs; one thread per engine; "
-          f"load average {load_start:.1f} at start, {report['load_average_end']:.1f} at end")
+          f"load average {load_start:.1f} at start, {report['load_average_end']:.1f} at end"
+          + ("; a memory-streaming process ran beside both engines" if report["memory_load"] else ""))
     print(f"PyTorch {torch.__version__} on {', '.join(os.path.basename(l) for l in blas['libraries'])} "
           f"(sgemm 512^3, one thread: {blas['sgemm_512_gflops_1thread']:.0f} GFLOP per CPU-second); reminder: "
           f"\"{args.reminder}\"\n")
@@ -336,6 +394,17 @@ def main() -> int:
               f"{m.get('lstm_products_GB_per_s', 0):.1f} | "
               f"{m['stream_read_GB_per_s_at_recurrent_size'] or 0:.1f} | {m.get('bandwidth_floor_us', 0):.0f} | "
               f"{m.get('assess_over_floor', 0):.2f} |")
+    print("\n| model | W_hh form | assess µs wall / CPU | eager / ours | LSTM µs | W_hh bytes per pass | "
+          "W_hh MB per reminder | stream read GB/s at that size | W_hh bandwidth floor µs |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for m in report["models"]:
+        for form, f in m["forms"].items():
+            mark = " (auto's)" if form == m["recurrent"] else ""
+            print(f"| {m['name']} | {form}{mark} | {f['median_us']:.1f} / {f['cpu_median_us']:.1f} | "
+                  f"{f['ratio_eager_over_ours']:.1f}x | {f['lstm_median_us'] or 0:.1f} | {f['recurrent_pass_bytes']:.0f} | "
+                  f"{f['recurrent_bytes_per_reminder'] / 1e6:.2f} | {f.get('stream_read_GB_per_s', 0):.1f} | "
+                  f"{f.get('bandwidth_floor_us', 0):.1f} |")
+        print(f"\n{m['name']}: headline Assess ran {m['recurrent']} ({m['recurrent_choice']})")
     return 0
 
 

@@ -328,8 +328,11 @@ int run(Options o) {
   if (Status s = h2rat::Model::load(o.model, model, load_options); !s) return fail(s);
   // A compact W_hh is also compared with fp32, pair by pair: the same type? how far does the attention move?
   std::shared_ptr<const h2rat::Model> model32;
-  if (model->recurrent() != h2rat::Recurrent::fp32)
-    if (Status s = h2rat::Model::load(o.model, model32); !s) return fail(s);
+  if (model->recurrent() != h2rat::Recurrent::fp32) {
+    h2rat::LoadOptions fp32;
+    fp32.recurrent = h2rat::Recurrent::fp32;
+    if (Status s = h2rat::Model::load(o.model, model32, fp32); !s) return fail(s);
+  }
   std::vector<Sample> samples;
   if (Status s = load_index(o.dir, samples); !s) return fail(s);
   std::vector<bool> selected(samples.size());

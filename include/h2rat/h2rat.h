@@ -110,7 +110,9 @@ constexpr double kRecurrentProbeL1 = 2.5e-4;
 const char* reminder_kernel() noexcept;
 
 struct LoadOptions {
-  Recurrent recurrent = Recurrent::fp32;
+  // auto by default: the reminder path's answers stay those of fp32 (same type, attention within 1e-3) at half
+  // or a quarter of its weight traffic. fp32 for parity with the PyTorch reference to 1e-5.
+  Recurrent recurrent = Recurrent::automatic;
 };
 
 class Model {

@@ -219,7 +219,8 @@ H2RAT_AVX512 inline void exp_pd(__m512d* x) {
 }
 
 // The element-wise half of one LSTM step (kernels_avx2.cpp's lstm_cell, 16 units per iteration).
-H2RAT_AVX512 void lstm_cell(const double* z, int d, double* c, double* h, float* h_float) {
+// Units [0, d) of a step whose gate blocks lie `stride` apart in z (stride = the model's d; d may be a tail).
+H2RAT_AVX512 void lstm_cell(const double* z, int d, double* c, double* h, float* h_float, int stride) {
   const __m512d one = _mm512_set1_pd(1.0), minus_one = _mm512_set1_pd(-1.0), minus_two = _mm512_set1_pd(-2.0);
   int j = 0;
   for (; j + 16 <= d; j += 16) {
@@ -227,9 +228,9 @@ H2RAT_AVX512 void lstm_cell(const double* z, int d, double* c, double* h, float*
     for (int half = 0; half < 2; ++half) {
       const int u = j + 8 * half;
       e[4 * half + 0] = _mm512_mul_pd(minus_one, _mm512_loadu_pd(z + u));
-      e[4 * half + 1] = _mm512_mul_pd(minus_one, _mm512_loadu_pd(z + d + u));
-      e[4 * half + 2] = _mm512_mul_pd(minus_two, _mm512_loadu_pd(z + 2 * d + u));
-      e[4 * half + 3] = _mm512_mul_pd(minus_one, _mm512_loadu_pd(z + 3 * d + u));
+      e[4 * half + 1] = _mm512_mul_pd(minus_one, _mm512_loadu_pd(z + stride + u));
+      e[4 * half + 2] = _mm512_mul_pd(minus_two, _mm512_loadu_pd(z + 2 * stride + u));
+      e[4 * half + 3] = _mm512_mul_pd(minus_one, _mm512_loadu_pd(z + 3 * stride + u));
     }
     exp_pd<8>(e);
     __m512d cn[2], ec[2];
@@ -254,10 +255,68 @@ H2RAT_AVX512 void lstm_cell(const double* z, int d, double* c, double* h, float*
   }
   auto sigmoid = [](double x) { return 1.0 / (1.0 + std::exp(-x)); };
   for (; j < d; ++j) {
-    c[j] = sigmoid(z[d + j]) * c[j] + sigmoid(z[j]) * (2.0 * sigmoid(2.0 * z[2 * d + j]) - 1.0);
-    h[j] = sigmoid(z[3 * d + j]) * (2.0 * sigmoid(2.0 * c[j]) - 1.0);
+    c[j] = sigmoid(z[stride + j]) * c[j] + sigmoid(z[j]) * (2.0 * sigmoid(2.0 * z[2 * stride + j]) - 1.0);
+    h[j] = sigmoid(z[3 * stride + j]) * (2.0 * sigmoid(2.0 * c[j]) - 1.0);
     h_float[j] = static_cast<float>(h[j]);
   }
+}
+
+// e^x of N vectors of 16 floats, x clamped to [-87, 87] (kernels_avx2.cpp's float exp: degree 7, ~1 ulp).
+template <int N>
+H2RAT_AVX512 inline void exp_ps(__m512* x) {
+  const __m512 magic = _mm512_set1_ps(12582912.0f);  // 1.5 * 2^23
+  __m512 k[N], r[N];
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) {
+    x[i] = _mm512_min_ps(_mm512_max_ps(x[i], _mm512_set1_ps(-87.0f)), _mm512_set1_ps(87.0f));
+    k[i] = _mm512_fmadd_ps(x[i], _mm512_set1_ps(1.44269504088896341f), magic);
+  }
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) {
+    const __m512 n = _mm512_sub_ps(k[i], magic);
+    r[i] = _mm512_fnmadd_ps(n, _mm512_set1_ps(0.693359375f), x[i]);
+    r[i] = _mm512_fnmadd_ps(n, _mm512_set1_ps(-2.12194440e-4f), r[i]);
+  }
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) {
+    const __m512 r2 = _mm512_mul_ps(r[i], r[i]);
+    const __m512 lo = _mm512_fmadd_ps(_mm512_fmadd_ps(_mm512_set1_ps(1.0f / 6), r[i], _mm512_set1_ps(0.5f)), r2,
+                                      _mm512_add_ps(r[i], _mm512_set1_ps(1.0f)));
+    const __m512 hi = _mm512_fmadd_ps(_mm512_fmadd_ps(_mm512_set1_ps(1.0f / 5040), r[i], _mm512_set1_ps(1.0f / 720)), r2,
+                                      _mm512_fmadd_ps(_mm512_set1_ps(1.0f / 120), r[i], _mm512_set1_ps(1.0f / 24)));
+    const __m512 t = _mm512_fmadd_ps(hi, _mm512_mul_ps(r2, r2), lo);
+    const __m512i e = _mm512_slli_epi32(_mm512_add_epi32(_mm512_castps_si512(k[i]), _mm512_set1_epi32(127)), 23);
+    x[i] = _mm512_mul_ps(t, _mm512_castsi512_ps(e));
+  }
+}
+
+H2RAT_AVX512 inline __m512 load_float(const double* p) {
+  return _mm512_insertf32x8(_mm512_castps256_ps512(_mm512_cvtpd_ps(_mm512_loadu_pd(p))), _mm512_cvtpd_ps(_mm512_loadu_pd(p + 8)), 1);
+}
+
+// The element-wise step in float, for a compact W_hh: its weights' rounding (2^-12 relative and more) is far above
+// float's, so the gates need not be double. Same formulas as lstm_cell, 16 units per vector; c and h are kept in
+// double storage (the exact widening of the float values).
+H2RAT_AVX512 void lstm_cell_float(const double* z, int d, double* c, double* h, float* h_float) {
+  const __m512 one = _mm512_set1_ps(1.0f), minus_one = _mm512_set1_ps(-1.0f), minus_two = _mm512_set1_ps(-2.0f);
+  int j = 0;
+  for (; j + 16 <= d; j += 16) {
+    __m512 e[4] = {_mm512_mul_ps(minus_one, load_float(z + j)), _mm512_mul_ps(minus_one, load_float(z + d + j)),
+                   _mm512_mul_ps(minus_two, load_float(z + 2 * d + j)),
+                   _mm512_mul_ps(minus_one, load_float(z + 3 * d + j))};
+    exp_ps<4>(e);
+    const __m512 ig = _mm512_div_ps(_mm512_sub_ps(one, e[2]), _mm512_mul_ps(_mm512_add_ps(one, e[0]), _mm512_add_ps(one, e[2])));
+    const __m512 cn = _mm512_add_ps(_mm512_div_ps(load_float(c + j), _mm512_add_ps(one, e[1])), ig);
+    __m512 ec[1] = {_mm512_mul_ps(minus_two, cn)};
+    exp_ps<1>(ec);
+    const __m512 hn = _mm512_div_ps(_mm512_sub_ps(one, ec[0]), _mm512_mul_ps(_mm512_add_ps(one, e[3]), _mm512_add_ps(one, ec[0])));
+    _mm512_storeu_pd(c + j, _mm512_cvtps_pd(_mm512_castps512_ps256(cn)));
+    _mm512_storeu_pd(c + j + 8, _mm512_cvtps_pd(_mm512_extractf32x8_ps(cn, 1)));
+    _mm512_storeu_pd(h + j, _mm512_cvtps_pd(_mm512_castps512_ps256(hn)));
+    _mm512_storeu_pd(h + j + 8, _mm512_cvtps_pd(_mm512_extractf32x8_ps(hn, 1)));
+    _mm512_storeu_ps(h_float + j, hn);
+  }
+  if (j < d) lstm_cell(z + j, d - j, c + j, h + j, h_float + j, d);
 }
 
 template <int R>
@@ -329,7 +388,10 @@ H2RAT_AVX512 void lstm(const Weights& w, const std::int32_t* ids, int count, Scr
         recurrent_panel(w, panel, h_float, z + panel * kPanelRows);
       }
     }
-    lstm_cell(z, d, c, h, h_float);
+    if (w.precision == Recurrent::fp32)
+      lstm_cell(z, d, c, h, h_float, d);
+    else
+      lstm_cell_float(z, d, c, h, h_float);
   }
   for (int j = 0; j < d; ++j) s.u[j] = h_float[j];
 }

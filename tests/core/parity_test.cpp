@@ -39,7 +39,11 @@ class Parity : public ::testing::Test {
     ASSERT_TRUE(in) << "missing " << kFixtures << "reference_outputs.json";
     reference_ = new nlohmann::json(nlohmann::json::parse(in));
     model_ = new std::shared_ptr<const Model>();
-    const Status s = Model::load(kFixtures + reference_->at("model").get<std::string>(), *model_);
+    // fp32 W_hh: parity with the float64 PyTorch reference is the float32 path's promise (the compact forms are
+    // checked against fp32 in core_kernels and model_regression).
+    LoadOptions options;
+    options.recurrent = Recurrent::fp32;
+    const Status s = Model::load(kFixtures + reference_->at("model").get<std::string>(), *model_, options);
     ASSERT_TRUE(s) << s.message();
     frames_ = new io::TensorFile();
     const Status f = io::read_safetensors(kFixtures + reference_->at("features").get<std::string>(), *frames_);

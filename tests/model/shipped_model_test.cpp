@@ -113,7 +113,10 @@ TEST(ShippedModel, AnswersTheCommittedFramesAsShipped) {
 // every form must keep the type. The numbers each form reaches are in docs/benchmarks.md.
 TEST(ShippedModel, CompactRecurrentKeepsTheAnswers) {
   std::shared_ptr<const h2rat::Model> fp32;
-  ASSERT_TRUE(h2rat::Model::load(kModel, fp32));
+  h2rat::LoadOptions reference;
+  reference.recurrent = h2rat::Recurrent::fp32;
+  ASSERT_TRUE(h2rat::Model::load(kModel, fp32, reference));
+  ASSERT_EQ(fp32->recurrent(), h2rat::Recurrent::fp32);
   std::unique_ptr<h2rat::FrameEncoder> encoder;
   if (h2rat::Status s = h2rat::FrameEncoder::open(h2rat::EncoderOptions{}, encoder); !s)
     GTEST_SKIP() << "no VGG16 trunk (run third_party_weights/get-vgg16-trunk.sh): " << s.message();
