@@ -72,8 +72,7 @@ void add_options(CLI::App& app, Options& o) {
                "Run even if the trunk is not the one the model was trained on (answers are then meaningless)");
   h2rat_cli::add_recurrent_flag(app, o.recurrent);
   app.set_version_flag("--version", std::string("h2rat_infer ") + h2rat::version() +
-                                        h2rat_cli::reminder_path_version(o.recurrent) + "
-" +
+                                        h2rat_cli::reminder_path_version(o.recurrent) + "\n" +
                                         h2rat::trunk_capabilities());
   // Conflicts CLI11 can see; the rest are checked in validate().
   image->excludes(video);
