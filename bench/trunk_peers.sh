@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # The VGG16 trunk on every engine we compare, in one run, on the same frames and the same weights:
-#   OpenCV dnn fp32 (the reference), oneDNN fp32 / bf16 / int8 (ours: bench/onednn_trunk_bench),
+#   OpenCV dnn fp32 (the reference), oneDNN fp32 / bf16 / int8 direct, our Winograd F(4x4,3x3) fp32, oneDNN's
+#   own convolution_winograd (AVX-512 CPUs) and the default (auto) (ours: bench/onednn_trunk_bench),
 #   PyTorch (Debian's /usr/bin/python3) channels_last fp32 and bf16 autocast,
 #   ONNX Runtime fp32 and static int8 (onnxruntime.quantization) -- pip-installed into a throw-away venv under
 #   /tmp by this script only; it is never a dependency of h2rat.
-# Prints the CPU, oneDNN's ISA, a table with each engine's time per frame, its speed relative to OpenCV dnn
-# fp32 and to ONNX Runtime int8, and its error against OpenCV dnn; --json prints one JSON object instead.
+# Prints the CPU, oneDNN's ISA, a table with each engine's wall and CPU time per frame, its speed relative to
+# OpenCV dnn fp32, oneDNN direct fp32 and ONNX Runtime fp32 and int8 (by CPU time, the fair measure on a
+# shared machine), and its error against OpenCV dnn; --json prints one JSON object instead.
 #
 #   bench/trunk_peers.sh [--build-dir build] [--threads 2] [--rounds 3] [--images tests/vision/images] [--json]
 #                        [--keep-venv]
@@ -83,32 +85,41 @@ run = json.load(open(os.path.join(work, "cpp.json")))
 for part in ("torch.json", "ort.json"):
     run["results"] += json.load(open(os.path.join(work, part)))["results"]
 ran = [r for r in run["results"] if r.get("ran")]
-def median(engine_prefix, precision):
+def cpu_median(engine_prefix, precision, algorithm=None):
     for r in ran:
-        if r["engine"].startswith(engine_prefix) and r["precision"] == precision:
-            return r["median_s"]
+        if (r["engine"].startswith(engine_prefix) and r["precision"] == precision
+                and (algorithm is None or r.get("algorithm") == algorithm)):
+            return r["cpu_median_s"]
     return None
-opencv, ort_int8 = median("OpenCV", "fp32"), median("ONNX Runtime", "int8")
+opencv, ort_int8 = cpu_median("OpenCV", "fp32"), cpu_median("ONNX Runtime", "int8")
+ort_fp32, direct_fp32 = cpu_median("ONNX Runtime", "fp32"), cpu_median("oneDNN", "fp32", "direct")
 for r in ran:
-    r["speedup_vs_opencv_fp32"] = opencv / r["median_s"] if opencv else None
-    r["speedup_vs_ort_int8"] = ort_int8 / r["median_s"] if ort_int8 else None
+    c = r["cpu_median_s"]
+    r["speedup_vs_opencv_fp32"] = opencv / c if opencv else None
+    r["speedup_vs_onednn_direct_fp32"] = direct_fp32 / c if direct_fp32 else None
+    r["speedup_vs_ort_fp32"] = ort_fp32 / c if ort_fp32 else None
+    r["speedup_vs_ort_int8"] = ort_int8 / c if ort_int8 else None
 if as_json:
     print(json.dumps(run, indent=2))
     sys.exit(0)
 print(f"VGG16 trunk (pool5), 448x448, {len(run['frames'])} frames x {run['rounds']} rounds, "
       f"{run['threads']} thread(s), batch 1")
 print(f"CPU: {run['cpu']} ({run['simd']}), {run['logical_cpus']} logical CPUs, oneDNN ISA {run['onednn_isa']}, "
-      f"1-min load average at start {run['load_average']:.1f}")
+      f"1-min load average at start {run['load_average']:.1f}, at end {os.getloadavg()[0]:.1f}")
 print()
-print("| engine | precision | median s/frame (range) | CPU s/frame | x OpenCV fp32 | x ORT int8 | "
-      "rel L2 vs OpenCV fp32 | note |")
-print("|---|---|---|---|---|---|---|---|")
+print("Speed-ups are ratios of CPU seconds per frame (process CPU time, all threads).")
+print()
+print("| engine | precision | algorithm | wall s/frame median (range) | CPU s/frame | x OpenCV fp32 | "
+      "x oneDNN direct fp32 | x ORT fp32 | x ORT int8 | rel L2 vs OpenCV fp32 | note |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 fmt = lambda v: f"{v:.2f}" if v else "-"
 for r in run["results"]:
+    algorithm = r.get("algorithm", "direct")
     if not r.get("ran"):
-        print(f"| {r['engine']} | {r['precision']} | not run | - | - | - | - | {r['note']} |")
+        print(f"| {r['engine']} | {r['precision']} | {algorithm} | not run | - | - | - | - | - | - | {r['note']} |")
         continue
-    print(f"| {r['engine']} | {r['precision']} | {r['median_s']:.3f} ({r['min_s']:.3f}-{r['max_s']:.3f}) | "
-          f"{r['cpu_median_s']:.3f} | {fmt(r['speedup_vs_opencv_fp32'])} | {fmt(r['speedup_vs_ort_int8'])} | "
-          f"{r['max_rel_l2_vs_opencv']:.2g} | {r['note']} |")
+    print(f"| {r['engine']} | {r['precision']} | {algorithm} | {r['median_s']:.3f} ({r['min_s']:.3f}-{r['max_s']:.3f}) | "
+          f"{r['cpu_median_s']:.3f} | {fmt(r['speedup_vs_opencv_fp32'])} | {fmt(r['speedup_vs_onednn_direct_fp32'])} | "
+          f"{fmt(r['speedup_vs_ort_fp32'])} | {fmt(r['speedup_vs_ort_int8'])} | {r['max_rel_l2_vs_opencv']:.2g} | "
+          f"{r['note']} |")
 PY

@@ -4,7 +4,7 @@
 #                        kitchen or factory task, feeds the camera frames to an h2rat::Monitor and answers
 #                        reminders typed on stdin (or scripted) while the arm keeps moving. Needs the simulator.
 add_executable(h2rat_monitor_bench monitor_bench.cpp)
-target_link_libraries(h2rat_monitor_bench PRIVATE h2rat CLI11::CLI11)
+target_link_libraries(h2rat_monitor_bench PRIVATE h2rat h2rat_encoder_cli CLI11::CLI11)
 target_compile_definitions(h2rat_monitor_bench PRIVATE H2RAT_SOURCE_DIR="${H2RAT_SOURCE_DIR}")
 h2rat_target_defaults(h2rat_monitor_bench)
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <cstring>
 #include <sstream>
 
@@ -88,6 +89,17 @@ struct Conv::Impl {
   size_t m_stride() const { return static_cast<size_t>(block_tiles) * block_channels; }
   size_t u_stride() const { return static_cast<size_t>(in_channels) * block_channels; }
   size_t v_floats() const { return kPoints * v_stride(); }
+  // Where the transformed inputs and the products start: half a pixel past a 4 KiB boundary. The input
+  // transform loads pixels (page-aligned activations) and stores points, all on a grid of one pixel modulo
+  // 4 KiB; offset by half a pixel, its stores never share their low 12 address bits with the next vector's
+  // loads, which would make those loads wait for them (4K aliasing). The same for the output transform's
+  // loads of products and stores of pixels.
+  static size_t half_pixel(int channels) { return (static_cast<size_t>(channels) / 2) % 1024 / 16 * 16; }
+  static float* placed(float* p, size_t shift) {
+    const uintptr_t page = (reinterpret_cast<uintptr_t>(p) + 4095) & ~uintptr_t{4095};
+    return reinterpret_cast<float*>(page) + shift;
+  }
+  static constexpr size_t kPlacementSlack = 2048;  // floats: a page and a half-pixel shift, per buffer
   size_t m_floats() const { return kPoints * m_stride(); }
   size_t u_floats() const { return kPoints * u_stride(); }
 
@@ -218,10 +230,10 @@ WorkspaceNeeds Conv::needs() const noexcept {
   WorkspaceNeeds n;
   const Impl& m = *impl_;
   if (m.schedule == Impl::Schedule::tile_blocks) {
-    n.thread_floats = m.v_floats() + m.m_floats();
+    n.thread_floats = m.v_floats() + m.m_floats() + 2 * Impl::kPlacementSlack;
   } else {
-    n.shared_floats = m.v_floats();
-    n.thread_floats = m.u_floats() + m.m_floats();
+    n.shared_floats = m.v_floats() + Impl::kPlacementSlack;
+    n.thread_floats = m.u_floats() + m.m_floats() + 2 * Impl::kPlacementSlack;
   }
   n.thread_scratchpad_bytes = m.scratchpad_bytes;
   return n;
@@ -230,7 +242,7 @@ WorkspaceNeeds Conv::needs() const noexcept {
 void Conv::bind(const Workspace& w) {
   Impl& m = *impl_;
   const bool kept = m.schedule == Impl::Schedule::tile_blocks;
-  m.shared_v = kept ? nullptr : w.shared;
+  m.shared_v = kept ? nullptr : Impl::placed(w.shared, Impl::half_pixel(m.in_channels));
   const memory shared_src = kept ? memory() : memory(m.src_md, m.engine, m.shared_v);
   const memory::desc scratchpad_md({static_cast<memory::dim>(std::max<size_t>(m.scratchpad_bytes, 1))}, dt::u8,
                                    tag::x);
@@ -238,13 +250,13 @@ void Conv::bind(const Workspace& w) {
     Impl::Thread& t = m.team[i];
     float* base = w.thread.at(i);
     if (kept) {
-      t.v = base;
-      t.m = base + m.v_floats();
+      t.v = Impl::placed(base, Impl::half_pixel(m.in_channels));
+      t.m = Impl::placed(t.v + m.v_floats(), Impl::half_pixel(m.out_channels));
       t.src = memory(m.src_md, m.engine, t.v);
       t.weights = m.packed_filters;
     } else {
-      t.u = base;
-      t.m = base + m.u_floats();
+      t.u = Impl::placed(base, 0);
+      t.m = Impl::placed(t.u + m.u_floats(), Impl::half_pixel(m.out_channels));
       t.src = shared_src;
       t.weights = memory(m.weights_md, m.engine, t.u);
     }
