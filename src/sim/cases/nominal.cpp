@@ -5,6 +5,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include "sim/physics/arm.h"
+#include "sim/scene/scene_parts.h"
 
 namespace h2rat::sim::cases {
 namespace {

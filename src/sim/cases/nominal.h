@@ -16,8 +16,11 @@
 #include "sim/cases/constants.h"
 #include "sim/cases/judge.h"
 #include "sim/cases/plan.h"
-#include "sim/scene/scene_parts.h"
 #include "sim/scene/scene_view.h"
+
+namespace h2rat::sim::scene::parts {
+class Rng;
+}
 
 namespace h2rat::sim::cases {
 
