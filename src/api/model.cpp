@@ -337,6 +337,13 @@ void choose_recurrent(Recurrent requested, Model::Impl& m) {
   }
   std::string why = "auto:";
   w.precision = Recurrent::fp32;
+  // The portable kernel widens compact weights with scalar code: no form is faster there than fp32
+  // (docs/benchmarks.md), so auto is fp32 on it.
+  if (w.kernel == nn::Kernel::generic) {
+    m.recurrent_choice = "auto: the generic kernel runs no compact form faster than fp32; runs fp32";
+    nn::keep_only_recurrent(w);
+    return;
+  }
   for (Recurrent candidate : {Recurrent::int8, Recurrent::bf16, Recurrent::fp16}) {
     nn::pack_compact_recurrent(w, candidate);
     const nn::RecurrentProbe probe = nn::probe_recurrent(w, candidate);

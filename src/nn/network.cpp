@@ -323,7 +323,7 @@ namespace {
 // (the SIMD kernels' order of operations, so the kernels agree closely).
 void recurrent_compact_generic(const Weights& w, const float* h, double* z) {
   const int d = w.dims.hidden_dim, panels = w.gate_rows / kPanelRows;
-  float acc[kPanelRows];
+  float acc[kPanelRows], widened[kPanelRows];
   if (w.precision == Recurrent::fp16) {
     constexpr int kColumnsPerBlock = 64;
     for (int p = 0; p < panels; ++p) {
@@ -332,7 +332,17 @@ void recurrent_compact_generic(const Weights& w, const float* h, double* z) {
         std::fill(acc, acc + kPanelRows, 0.f);
         for (int c = c0; c < std::min(d, c0 + kColumnsPerBlock); ++c) {
           const std::uint16_t* col = panel + static_cast<std::size_t>(c) * kPanelRows;
-          for (int r = 0; r < kPanelRows; ++r) acc[r] += fp16_to_float(col[r]) * h[c];
+          // Widened without a branch per weight (the loop vectorises): a normal half is its bits moved into
+          // float position with the exponent rebiased by 112; a subnormal half (exponent 0) is m x 2^-24.
+          for (int r = 0; r < kPanelRows; ++r) {
+            const std::uint32_t hb = col[r], magnitude = hb & 0x7fffu;
+            const std::uint32_t normal = (magnitude << 13) + 0x38000000u;
+            float value;
+            std::memcpy(&value, &normal, 4);
+            if (magnitude < 0x400u) value = static_cast<float>(magnitude) * (1.0f / 16777216.0f);
+            widened[r] = (hb & 0x8000u) ? -value : value;
+          }
+          for (int r = 0; r < kPanelRows; ++r) acc[r] += widened[r] * h[c];
         }
         for (int r = 0; r < kPanelRows; ++r) z[p * kPanelRows + r] += acc[r];
       }
@@ -461,23 +471,24 @@ void for_each_hidden(const FrameFeatures& frame, int layer, Scratch& s, Visit vi
 // its neighbours' h: score_j = W_P h_j + b_P + sum over the K x K window of C_o h_(j+o), zero outside the grid
 // (PyTorch's Conv2d with padding K/2, a cross-correlation). C h for all regions is one [K*K, k] x [k, 196]
 // product; the window sum is then K*K additions per region.
-// scores[j] += the K x K window sum of dot(o, j') (window offset o, region j'), zero outside the grid.
+// scores[j] += the K x K window sum of dot(o, j') (window offset o, region j'), zero outside the grid. Each
+// region's terms are added in the order dy, dx, as a direct double loop would; the loops run over whole rows of
+// valid columns (no test per term), which the compiler vectorises.
 template <typename Dot>
 void add_window_sums(int kernel, Scratch& s, Dot dot) {
   const int pad = kernel / 2;
   for (int row = 0; row < kGridSize; ++row) {
-    for (int col = 0; col < kGridSize; ++col) {
-      float sum = 0;
-      for (int dy = 0; dy < kernel; ++dy) {
-        const int r = row + dy - pad;
-        if (r < 0 || r >= kGridSize) continue;
-        for (int dx = 0; dx < kernel; ++dx) {
-          const int c = col + dx - pad;
-          if (c >= 0 && c < kGridSize) sum += dot(dy * kernel + dx, r * kGridSize + c);
-        }
+    float sum[kGridSize] = {};
+    for (int dy = 0; dy < kernel; ++dy) {
+      const int r = row + dy - pad;
+      if (r < 0 || r >= kGridSize) continue;
+      for (int dx = 0; dx < kernel; ++dx) {
+        const int o = dy * kernel + dx, shift = dx - pad;
+        const int first = std::max(0, -shift), last = std::min(kGridSize, kGridSize - shift);
+        for (int col = first; col < last; ++col) sum[col] += dot(o, r * kGridSize + col + shift);
       }
-      s.scores[row * kGridSize + col] += sum;
     }
+    for (int col = 0; col < kGridSize; ++col) s.scores[row * kGridSize + col] += sum[col];
   }
 }
 
