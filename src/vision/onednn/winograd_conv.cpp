@@ -17,8 +17,12 @@ using dnnl::memory;
 using tag = dnnl::memory::format_tag;
 using dt = dnnl::memory::data_type;
 
-// A thread's tile block (its transformed inputs and products) is sized to stay in a 1-2 MiB L2 cache.
-constexpr size_t kThreadBlockBytes = size_t{2} << 20;
+// A thread's tile block (its transformed inputs and products) is sized to stay in a 1 MiB L2 cache, but
+// has at least kMinBlockTiles rows: with 256 channels and more, fewer rows make the matmul itself slow. (A
+// sweep of 0.75-4 MiB on the project's shared AVX-512 machine, noisy: small blocks did best for conv1_2, 48-58
+// rows for conv3_x.)
+constexpr size_t kThreadBlockBytes = size_t{3} << 18;  // 768 KiB
+constexpr size_t kMinBlockTiles = 48;
 // Above this, a layer's transformed filters are not kept (they would be 4x its weights: 19-38 MB each for
 // conv4_x and conv5_x) but made per output-channel block from the raw weights on every frame.
 constexpr size_t kMaxKeptFilterBytes = size_t{12} << 20;
@@ -117,7 +121,7 @@ struct Conv::Impl {
       schedule = Schedule::tile_blocks;
       block_channels = out_channels;
       const size_t per_tile = sizeof(float) * kPoints * (in_channels + out_channels);
-      int target = static_cast<int>(std::clamp<size_t>(kThreadBlockBytes / per_tile, 16, 4096));
+      int target = static_cast<int>(std::clamp<size_t>(kThreadBlockBytes / per_tile, kMinBlockTiles, 4096));
       target = std::min(target, tiles);
       blocks = ceil_div(tiles, target);
       block_tiles = odd(ceil_div(tiles, blocks));  // even blocks: the last one is not a sliver
