@@ -1,6 +1,6 @@
 # Benchmarks: every bench/<name>.cpp is its own executable <name> (run them from the source root). Speed
-# targets live here, never in the tests. Each links libh2rat, CLI11, nlohmann-json and Google Benchmark (use
-# what you need) and sees src/ (internal headers) and, with oneDNN, the backend define and library.
+# targets live here, never in the tests. Each links h2rat_internal (the engine as a static archive), CLI11, nlohmann-json and Google Benchmark (use
+# what you need) and sees src/ (internal headers) and, with oneDNN, the backend define (h2rat_internal's).
 find_package(benchmark REQUIRED)
 file(GLOB _h2rat_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(src ${_h2rat_bench_sources})
@@ -12,13 +12,9 @@ foreach(src ${_h2rat_bench_sources})
   if(_name MATCHES "^sim_")
     target_link_libraries(${_name} PRIVATE h2rat_simulator)
   endif()
-  target_link_libraries(${_name} PRIVATE h2rat CLI11::CLI11 benchmark::benchmark nlohmann_json::nlohmann_json
-                                         Eigen3::Eigen)
-  target_include_directories(${_name} PRIVATE ${H2RAT_SOURCE_DIR}/src)
+  # Benchmarks measure the engine's parts one by one, so they link its internal archive (h2rat_internal).
+  target_link_libraries(${_name} PRIVATE h2rat_internal CLI11::CLI11 benchmark::benchmark
+                                         nlohmann_json::nlohmann_json Eigen3::Eigen)
   target_compile_definitions(${_name} PRIVATE H2RAT_SOURCE_DIR="${H2RAT_SOURCE_DIR}")
-  if(H2RAT_WITH_ONEDNN)
-    target_link_libraries(${_name} PRIVATE h2rat_dnnl)
-    target_compile_definitions(${_name} PRIVATE H2RAT_WITH_ONEDNN=1)
-  endif()
   h2rat_target_defaults(${_name})
 endforeach()

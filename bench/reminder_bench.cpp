@@ -126,14 +126,14 @@ struct Cost {
 // W_hh passes per reminder: one per word after the first, one fewer with the first-word table (the second
 // word's W_hh h_1 comes from it).
 int recurrent_passes(int tokens) {
-  const bool table = g.model->impl().weights.first_word.size() > 0;
+  const bool table = h2rat::impl_of(*g.model).weights.first_word.size() > 0;
   return std::max(0, tokens - (table ? 2 : 1));
 }
 
 Cost reminder_cost(const h2rat::ModelDims& m, int tokens, double pass_bytes) {
   const double d = m.hidden_dim, k = m.attention_dim, T = tokens, R = h2rat::kNumRegions;
   const double passes = recurrent_passes(tokens);
-  const double steps = g.model->impl().weights.first_word.size() > 0 ? T - 1 : T;  // element-wise steps
+  const double steps = h2rat::impl_of(*g.model).weights.first_word.size() > 0 ? T - 1 : T;  // element-wise steps
   Cost c;
   c.flops += passes * 2 * 4 * d * d + steps * 4 * d * 4;  // W_hh h, gates and c, h
   c.transcendentals += steps * 5 * d;                     // 3 sigmoids, 2 tanh per unit and step
@@ -161,7 +161,7 @@ void add_cost_counters(benchmark::State& state, const Cost& c, double seconds_pe
 
 // ---- benchmarks --------------------------------------------------------------------------------------------
 
-double pass_bytes(const h2rat::Model& model) { return h2rat::nn::recurrent_pass_bytes(model.impl().weights); }
+double pass_bytes(const h2rat::Model& model) { return h2rat::nn::recurrent_pass_bytes(h2rat::impl_of(model).weights); }
 
 void time_assess(benchmark::State& state, const h2rat::Model& model, h2rat::Workspace& workspace,
                  const h2rat::EncodedFrame& frame) {
@@ -186,7 +186,7 @@ void Assess(benchmark::State& state) { time_assess(state, *g.model, *g.workspace
 void AssessForm(benchmark::State& state, const Variant& v) { time_assess(state, *v.model, *v.workspace, *v.frame); }
 
 h2rat::nn::Weights weights_with(h2rat::nn::Kernel kernel, const h2rat::Model& model) {
-  h2rat::nn::Weights w = model.impl().weights;
+  h2rat::nn::Weights w = h2rat::impl_of(model).weights;
   w.kernel = kernel;
   return w;
 }
@@ -233,7 +233,7 @@ void Attention(benchmark::State& state, h2rat::nn::Kernel kernel) {
   const h2rat::nn::Vector R = s.u;
   std::array<float, h2rat::kNumRegions> p1{}, p2{};
   std::array<float, h2rat::kNumTypes> probabilities{};
-  const h2rat::nn::FrameFeatures& f = g.frame->data().features;
+  const h2rat::nn::FrameFeatures& f = h2rat::data_of(*g.frame).features;
   Latencies lat;
   for (auto _ : state) {
     lat.start();
@@ -373,7 +373,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("cpu", machine.cpu);
   benchmark::AddCustomContext("simd", machine.simd);
   benchmark::AddCustomContext("load_average_1min", std::to_string(machine.load_average));
-  benchmark::AddCustomContext("kernel", h2rat::nn::kernel_name(g.model->impl().weights.kernel));
+  benchmark::AddCustomContext("kernel", h2rat::nn::kernel_name(h2rat::impl_of(*g.model).weights.kernel));
   benchmark::AddCustomContext("recurrent_asked", h2rat::recurrent_name(recurrent));
   benchmark::AddCustomContext("recurrent", h2rat::recurrent_name(g.model->recurrent()));
   benchmark::AddCustomContext("recurrent_choice", g.model->recurrent_choice());
@@ -398,7 +398,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("weight_bytes_per_reminder", std::to_string(cost.weight_bytes));
   benchmark::AddCustomContext("recurrent_weight_bytes", std::to_string(pass_bytes(*g.model)));
   benchmark::AddCustomContext("recurrent_passes", std::to_string(recurrent_passes(a.token_count)));
-  benchmark::AddCustomContext("first_word_table", g.model->impl().weights.first_word.size() > 0 ? "yes" : "no");
+  benchmark::AddCustomContext("first_word_table", h2rat::impl_of(*g.model).weights.first_word.size() > 0 ? "yes" : "no");
 
   using h2rat::nn::Kernel;
   benchmark::RegisterBenchmark("Assess", Assess)->MinTime(1.0);

@@ -19,7 +19,7 @@ streaming rate the same binary measures for a buffer of that size. --memory-load
 memory beside both engines the whole time (a controller sharing the machine with other work).
 
 Without --model the script writes random models (seed 0, tools/h2rat_py/model.py) of two sizes: the
-trainer's defaults (tools/train/train.py: embed 64, hidden 256, attention 128) and the issue's large one
+trainer's defaults (tools/train/train.py: embed 64, hidden 256, attention 128) and a large one
 (embed 300, hidden = attention = 512).
 
     /usr/bin/python3 bench/reminder_peers.py --build-dir build-perf [--model M.safetensors ...] [--json]

@@ -1,4 +1,4 @@
-# Installing h2rat for other projects (issue 8): `cmake --install BUILD [--prefix P]` puts
+# Installing h2rat for other projects: `cmake --install BUILD [--prefix P]` puts
 #   include/h2rat/*.h, lib/libh2rat.so*, lib/cmake/h2rat/ (find_package(h2rat CONFIG) -> h2rat::h2rat),
 #   lib/pkgconfig/h2rat.pc, bin/h2rat_* (the apps install themselves), share/h2rat/models/ (the shipped
 #   model, when models/ has one), share/h2rat/third_party_weights/ (the trunk set-up script, its README and

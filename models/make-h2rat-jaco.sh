@@ -15,7 +15,7 @@
 #   4. tools/train/train.py: the head on the train split (15% of its seeds held out for early stopping),
 #      with the recipe the model card names, and the layer-2 attention temperature
 #      chosen on the held-out seeds (--calibrate). ~36 min on one thread.
-#   5. tools/train/correction_table.py: embeds the correction table of h2rat_sim correction-table (issue 9)
+#   5. tools/train/correction_table.py: embeds the correction table of h2rat_sim correction-table
 #      when models/correction-table.json exists.
 #   6. h2rat_eval on the test split (and on the human development reminders when ../shared has them).
 # Writes OUT (default models/h2rat-jaco.safetensors; set H2RAT_MODEL_OUT to write elsewhere) and

@@ -3,12 +3,19 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# h2rat_add_gtest(NAME <target> SOURCES <files...> LABELS <labels...> [LIBS <libs...>])
+# h2rat_add_gtest(NAME <target> SOURCES <files...> LABELS <labels...> [LIBS <libs...>] [INTERNAL])
+# A test links libh2rat.so and sees only the public headers, as a controller does; INTERNAL tests (the
+# network against PyTorch, the tokenizer, the oneDNN graph...) link h2rat_internal, the same objects as a
+# static archive, and see src/. An INTERNAL test must not also link something that links libh2rat.so.
 function(h2rat_add_gtest)
-  cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LABELS;LIBS" ${ARGN})
+  cmake_parse_arguments(T "INTERNAL" "NAME;TIMEOUT" "SOURCES;LABELS;LIBS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
-  target_link_libraries(${T_NAME} PRIVATE h2rat GTest::gtest GTest::gtest_main ${T_LIBS})
-  target_include_directories(${T_NAME} PRIVATE ${H2RAT_SOURCE_DIR}/src)
+  if(T_INTERNAL)
+    target_link_libraries(${T_NAME} PRIVATE h2rat_internal)
+  else()
+    target_link_libraries(${T_NAME} PRIVATE h2rat)
+  endif()
+  target_link_libraries(${T_NAME} PRIVATE GTest::gtest GTest::gtest_main ${T_LIBS})
   target_compile_definitions(${T_NAME} PRIVATE H2RAT_SOURCE_DIR="${H2RAT_SOURCE_DIR}"
                                                H2RAT_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   h2rat_target_defaults(${T_NAME})

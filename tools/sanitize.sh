@@ -23,7 +23,11 @@ if [ -f third_party_weights/get-vgg16-trunk.sh ]; then
   bash third_party_weights/get-vgg16-trunk.sh
 fi
 start=$(date +%s)
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DH2RAT_SANITIZE=ON -DH2RAT_BUILD_BENCH=OFF >/dev/null
+# -O1 -g1 rather than RelWithDebInfo's -O2 -g: what ASan's own documentation recommends, it keeps file:line in
+# every report, and it compiles the heavy header-only libraries (CLI11 above all) about 3x faster under
+# ASan + UBSan, which is most of this stage's time (docs/errors.md has the measurements).
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DH2RAT_SANITIZE=ON -DH2RAT_BUILD_BENCH=OFF \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" >/dev/null
 cmake --build "$build" -j "$jobs"
 built=$(date +%s)
 export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"

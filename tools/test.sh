@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's test command: installs the Debian packages, builds, and runs the whole ctest suite; then the
-# reliability checks of docs/errors.md (issue 10):
+# reliability checks of docs/errors.md:
 #   1. the whole suite again, built with AddressSanitizer + UndefinedBehaviorSanitizer (tools/sanitize.sh);
 #   2. the threaded tests built with ThreadSanitizer (tools/tsan.sh);
 #   3. a short libFuzzer run of every fuzz target from its committed corpus (fuzz/build-and-run.sh).
@@ -29,11 +29,16 @@ stage() {  # stage NAME COMMAND...: runs it, records its time and status
 
 stage "install Debian packages" bash tools/install-deps.sh || { printf '%s\n' "${summary[@]}"; exit 1; }
 if stage "build ($build)" bash tools/build.sh; then
-  stage "ctest (whole suite)" ctest --test-dir "$build" --output-on-failure -j "$(nproc)"
+  stage "ctest (whole suite)" ctest --test-dir "$build" --output-on-failure -j "$(nproc)" \
+    --output-junit ctest-junit.xml  # written in the build directory
+  # CI provides every prerequisite (packages, trunk, model, ../shared): only a missing CPU feature may skip.
+  stage "no test skipped but for the CPU" /usr/bin/python3 tools/check_skips.py "$build/ctest-junit.xml"
 fi
 if [ "${H2RAT_TEST_RELIABILITY:-1}" != 0 ]; then
   # The whole suite, slow tests included, under ASan + UBSan.
-  stage "ASan+UBSan: build + whole suite" env H2RAT_SANITIZE_LABELS= bash tools/sanitize.sh build-asan
+  stage "ASan+UBSan: build + whole suite" env H2RAT_SANITIZE_LABELS= bash tools/sanitize.sh build-asan \
+    --output-junit ctest-junit.xml
+  stage "ASan+UBSan: no skip but for the CPU" /usr/bin/python3 tools/check_skips.py build-asan/ctest-junit.xml
   stage "TSan: threaded tests" bash tools/tsan.sh build-tsan
   stage "fuzz: every target" bash fuzz/build-and-run.sh build-fuzz "${H2RAT_FUZZ_SECONDS:-30}"
 fi

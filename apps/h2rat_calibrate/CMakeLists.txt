@@ -4,7 +4,6 @@ if(NOT H2RAT_WITH_ONEDNN)
   return()
 endif()
 add_executable(h2rat_calibrate main.cpp)
-target_include_directories(h2rat_calibrate PRIVATE ${H2RAT_SOURCE_DIR}/src)
 # h2rat_dataset (apps/h2rat_extract) reads a dataset's index for --dataset.
 target_link_libraries(h2rat_calibrate PRIVATE h2rat_dataset h2rat CLI11::CLI11)
 h2rat_target_defaults(h2rat_calibrate)

@@ -21,8 +21,6 @@
 
 #include "dataset.h"
 #include "h2rat/vision.h"
-#include "vision/onednn/int8_calibration.h"
-#include "vision/trunk_manifest.h"
 
 namespace {
 
@@ -136,32 +134,27 @@ int main(int argc, char** argv) {
     if (!expand_inputs(inputs, images)) return 2;
     if (frames.empty()) frames = "user-supplied frames";
   }
-  std::string trunk_path;
-  if (h2rat::Status st = h2rat::find_trunk(trunk, trunk_path); !st) {
+  h2rat::Int8CalibrationRequest request;
+  request.encoder.trunk_path = trunk;
+  request.encoder.threads = threads;
+  request.image_paths = images;
+  request.image_names = names;
+  request.frames_description = frames;
+  request.output_path = output;
+  request.progress = draw_progress;
+  std::fprintf(stderr, "h2rat_calibrate: %zu frames\n", images.size());
+  h2rat::Int8CalibrationReport report;
+  if (const h2rat::Status st = h2rat::calibrate_int8(request, report); !st) {
     std::fprintf(stderr, "h2rat_calibrate: %s\n", st.message());
-    return 3;
-  }
-  if (output.empty()) output = h2rat::onednn::int8_calibration_path(trunk_path);
-
-  h2rat::EncoderOptions options;
-  options.trunk_path = trunk_path;
-  options.threads = threads;
-  h2rat::onednn::Int8Calibration calibration;
-  std::fprintf(stderr, "h2rat_calibrate: %zu frames, trunk %s\n", images.size(), trunk_path.c_str());
-  const h2rat::Status st = h2rat::onednn::calibrate_int8(options, images, frames, calibration, draw_progress);
-  if (!st) {
-    std::fprintf(stderr, "h2rat_calibrate: %s\n", st.message());
-    return st.code() == h2rat::StatusCode::bad_image ? 2 : 3;
-  }
-  if (!names.empty()) calibration.images = names;  // as the index names them: the file reads the same anywhere
-  if (const h2rat::Status w = h2rat::onednn::write_int8_calibration(output, calibration); !w) {
-    std::fprintf(stderr, "h2rat_calibrate: %s\n", w.message());
-    return 4;
+    switch (st.code()) {
+      case h2rat::StatusCode::bad_image: return 2;
+      case h2rat::StatusCode::io_error: return 4;
+      default: return 3;
+    }
   }
   std::printf("%-8s %10s %12s\n", "conv", "clip", "largest seen");
-  for (size_t i = 0; i < calibration.layers.size(); ++i)
-    std::printf("%-8s %10.2f %12.2f\n", calibration.layers[i].c_str(), calibration.ranges.conv_output_max[i],
-                calibration.observed_max[i]);
-  std::printf("wrote %s\n", output.c_str());
+  for (size_t i = 0; i < report.layers.size(); ++i)
+    std::printf("%-8s %10.2f %12.2f\n", report.layers[i].c_str(), report.clip[i], report.observed_max[i]);
+  std::printf("wrote %s\n", report.output_path.c_str());
   return 0;
 }

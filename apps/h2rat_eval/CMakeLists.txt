@@ -1,4 +1,4 @@
-# h2rat_eval: scores a model on a dataset directory (issue 7's metrics). The metric code is a small library so
+# h2rat_eval: scores a model on a dataset directory (the model card's metrics). The metric code is a small library so
 # that tests/train can check it.
 add_library(h2rat_eval_metrics STATIC ${CMAKE_CURRENT_SOURCE_DIR}/attention_metric.cpp
                                       ${CMAKE_CURRENT_SOURCE_DIR}/pr_plot.cpp
@@ -8,12 +8,10 @@ target_link_libraries(h2rat_eval_metrics PUBLIC h2rat)
 h2rat_target_defaults(h2rat_eval_metrics)
 
 add_executable(h2rat_eval ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-# progress.h and encoder_cli.h live with h2rat_extract (h2rat_dataset's and h2rat_encoder_cli's directory).
+# progress.h, encoder_cli.h and dataset.h: apps/common (h2rat_app_common).
 target_link_libraries(h2rat_eval PRIVATE h2rat_eval_metrics h2rat_encoder_cli h2rat_dataset h2rat CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 # Where tools/train/make_pairs.py is found when a dataset has no pairs.tsv yet ($H2RAT_TOOLS overrides).
-# src/ for vision/sha256.h: the simulator binary's fingerprint is the engine's own SHA-256.
-target_include_directories(h2rat_eval PRIVATE ${H2RAT_SOURCE_DIR}/src)
 target_compile_definitions(h2rat_eval PRIVATE H2RAT_TOOLS_DIR="${H2RAT_SOURCE_DIR}/tools")
 h2rat_target_defaults(h2rat_eval)
 install(TARGETS h2rat_eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,4 +1,4 @@
-// The evaluation metrics of issue 7 (the H2R-AT paper's attention-transfer measure, and type accuracy).
+// The evaluation metrics (the H2R-AT paper's attention-transfer measure, and type accuracy).
 // The Python twin (the trainer's validation) is tools/train/metrics.py; tests/train checks both.
 //
 // Per sample:  H = regions whose truth >= 0.5 x its maximum (the human region),

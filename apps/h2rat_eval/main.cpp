@@ -1,4 +1,4 @@
-// h2rat_eval: scores a model on a dataset directory (docs/dataset-format.md) the way issue 7 defines it:
+// h2rat_eval: scores a model on a dataset directory (docs/dataset-format.md) the way the model card reports it:
 // type accuracy and the 4x4 confusion, the paper's attention-transfer measure (P-R over tau, accuracy at
 // tau = 0.5, per type), with the border filter off and on, against a uniform and an all-objects reference map.
 //
@@ -42,7 +42,6 @@
 #include "h2rat/vision.h"
 #include "pr_plot.h"
 #include "progress.h"
-#include "vision/sha256.h"
 
 namespace {
 

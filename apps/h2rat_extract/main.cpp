@@ -27,7 +27,6 @@
 #include "h2rat/h2rat.h"
 #include "h2rat/vision.h"
 #include "progress.h"
-#include "vision/sha256.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-# h2rat_infer: the command line on a frame, a clip or a batch of requests (issue 8).
+# h2rat_infer: the command line on a frame, a clip or a batch of requests.
 # h2rat_infer_support: what h2rat_infer shares with the Python module (apps/h2rat_python) and the ROS node
 # (apps/h2rat_ros), so all three find the default model and write the answer's JSON the same way: the model
 # search (model_search.h), the report (report.h: --json) and the overlay picture (overlay.h).

@@ -16,7 +16,7 @@ struct Timings {
 };
 
 // {"type", "probabilities", "attention"[196], "attention_layer1"[196], "focus"[...], "correction", "tokens",
-//  "unknown_words", "timing_ms", "backend", "precision", "isa"} (the schema of issue 8 and the README).
+//  "unknown_words", "timing_ms", "backend", "precision", "isa"} (the schema of the README).
 nlohmann::json assessment_json(const h2rat::Model& model, const h2rat::Assessment& a, const Timings& t,
                                const h2rat::EncoderInfo& encoder);
 

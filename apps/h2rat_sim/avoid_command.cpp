@@ -1,5 +1,5 @@
 // h2rat_sim avoid --episodes N --seed S [--model M] [--json]
-// Failure avoidance closed in the simulator (issue 9, docs/avoidance.md). Episode i runs case i mod 16 on scene
+// Failure avoidance closed in the simulator (docs/avoidance.md). Episode i runs case i mod 16 on scene
 // seed S + 2 (i div 16) + 1: the odd offsets, i.e. the TEST half of a dataset generated with --seed S
 // (generate_command.cpp splits by seed: odd k test). At the reminder moment it renders the frame, takes a
 // reminder from tools/reminders/generate.py (one call for the whole run, seeded), encodes the frame
@@ -30,7 +30,6 @@
 
 #include "command.h"
 #include "sim/avoid/episode.h"
-#include "vision/sha256.h"
 
 namespace {
 

@@ -1,7 +1,7 @@
 // h2rat_sim contact-sheet --out SHEET.png [--seeds 1,2] [--tile 256]
 // Every case on each seed at its reminder moment, side by side: the frame with the attention truth outlined
 // (yellow), the target boxes (cyan), and the case id, seed and type written on it. docs/images/contact-sheet.png
-// is made with it, so that a person can check that each case reads as the table says.
+// is made with it, so that a person can check that each case reads as the catalogue (src/sim/cases/cases.h) says.
 #include <iostream>
 #include <string>
 #include <vector>

@@ -48,9 +48,14 @@
 #include <string_view>
 #include <vector>
 
+#include "h2rat/export.h"
 #include "h2rat/status.h"
 
 namespace h2rat {
+
+namespace detail {
+struct Access;  // the engine's own way to the private halves below (src/api/model_impl.h)
+}
 
 // ---- fixed geometry of the H2R-AT model -------------------------------------------------------------------
 constexpr int kFrameSize = 448;        // frames are resized to 448x448 before the trunk
@@ -71,20 +76,34 @@ enum class AbnormalType : std::uint8_t {
   wrong_spatial_relation = 3,
 };
 // "wrong_action", ...; "unknown" for a value out of range.
-const char* type_name(AbnormalType type) noexcept;
+H2RAT_API const char* type_name(AbnormalType type) noexcept;
 // Parses a name produced by type_name(); returns false for anything else.
-bool parse_type(std::string_view name, AbnormalType& out) noexcept;
+H2RAT_API bool parse_type(std::string_view name, AbnormalType& out) noexcept;
 
 // Sizes read from the model file.
 struct ModelDims {
   int vocab_size = 0;
   int embed_dim = 0;      // word embedding width
   int hidden_dim = 0;     // d: LSTM hidden size = width of V and of u
-  int attention_dim = 0;  // k: width of the attention hidden layer h
-  int num_layers = 2;     // stacked attention layers
+  int attention_dim = 0;  // k: width of the attention hidden layer h (two stacked attention layers)
   // Optional terms of the attention score (docs/model-format.md; 0 = the paper's network):
   int context_kernel = 0;  // K: a K x K window of the neighbours' h adds to each region's score (0, 3 or 5)
   int position = 0;        // 1: a learned per-region term P is added to W_I V in each layer
+};
+
+struct Token {
+  char text[kMaxTokenBytes + 1] = {};  // NUL-terminated, after normalisation
+  std::int32_t id = 0;                 // vocabulary index
+  bool unknown = false;                // id is <unk>
+};
+
+// A reminder as the model reads it (Model::tokenize): what assess() would feed the LSTM.
+struct TokenizedReminder {
+  std::array<Token, kMaxTokens> tokens{};
+  int count = 0;           // 0: the reminder has no words (assess() refuses it)
+  int unknown_count = 0;   // tokens outside the vocabulary (read as <unk>)
+  bool truncated = false;  // more than max_tokens() tokens: the rest were cut
+  int dropped_bytes = 0;   // bytes that were not valid UTF-8 (read as separators)
 };
 
 // How the reminder path holds the LSTM's recurrent weights W_hh, which it reads once per word (the model file
@@ -98,16 +117,16 @@ enum class Recurrent : std::uint8_t {
                   // probe (same type, attention within kRecurrentProbeL1); Model::recurrent() says which
 };
 // "fp32", "fp16", "bf16", "int8", "auto"; "unknown" for a value out of range.
-const char* recurrent_name(Recurrent recurrent) noexcept;
+H2RAT_API const char* recurrent_name(Recurrent recurrent) noexcept;
 // Parses a name produced by recurrent_name(); returns false for anything else.
-bool parse_recurrent(std::string_view name, Recurrent& out) noexcept;
+H2RAT_API bool parse_recurrent(std::string_view name, Recurrent& out) noexcept;
 // What auto asks of a compact form on its probe: the largest L1 distance of either attention layer from fp32's
 // over the 196 regions (a quarter of the 1e-3 the engine promises on real frames, for the margin).
 constexpr double kRecurrentProbeL1 = 2.5e-4;
 
 // The SIMD kernel the reminder path runs in this process: "avx512", "avx2" or "generic", chosen once from the CPU
 // (the environment variable H2RAT_NN_KERNEL=avx2 or generic caps it).
-const char* reminder_kernel() noexcept;
+H2RAT_API const char* reminder_kernel() noexcept;
 
 struct LoadOptions {
   // auto by default: the reminder path's answers stay those of fp32 (same type, attention within 1e-3) at half
@@ -115,7 +134,7 @@ struct LoadOptions {
   Recurrent recurrent = Recurrent::automatic;
 };
 
-class Model {
+class H2RAT_API Model {
  public:
   // Loads a model in h2rat's safetensors format (docs/model-format.md). Never throws; on any defect of the
   // file (truncated, bad offsets, wrong shapes, NaN weights, bad metadata...) returns a Status saying which.
@@ -129,6 +148,8 @@ class Model {
   const std::string& recurrent_choice() const noexcept;
 
   const ModelDims& dims() const noexcept;
+  // Tokens of a reminder the model reads (at most kMaxTokens); longer reminders keep their first max_tokens().
+  int max_tokens() const noexcept;
   // SHA-256 (lower-case hex) of the VGG16 trunk file the head was trained on.
   const std::string& trunk_sha256() const noexcept;
   // Border ring (in regions) suppressed by default; 0 = off.
@@ -138,24 +159,31 @@ class Model {
   const std::vector<std::string>& vocabulary() const noexcept;
   // Free-form metadata from the file (training details, model card link...), "" when absent.
   std::string metadata(std::string_view key) const;
+  // Tokenises a reminder exactly as assess() does (docs/tokenizer.md), against this model's vocabulary.
+  // Allocates nothing and never throws; any bytes are accepted.
+  void tokenize(std::string_view reminder, TokenizedReminder& out) const noexcept;
   // Names of the corrections in the model's correction table (may be empty).
   const std::vector<std::string>& corrections() const noexcept;
+  // argmax over corrections of P(correction | type, entity) from the correction table (ties: the lower
+  // index), and that probability in *probability when given. -1 when the model has no table or entity is not
+  // an index into entities(). What assess() reports for the entity the attention lands on.
+  int recommend(AbnormalType type, int entity, float* probability = nullptr) const noexcept;
   // Names of the scene entity classes the correction table is indexed by (EncodedFrame::region_entity
   // holds indices into this list; empty when the model has no correction table).
   const std::vector<std::string>& entities() const noexcept;
 
-  struct Impl;
-  const Impl& impl() const noexcept { return *impl_; }
   ~Model();
+  struct Impl;  // defined inside the library only
 
  private:
+  friend struct detail::Access;
   Model();
   std::unique_ptr<Impl> impl_;
 };
 
 // Everything that depends only on the frame: V = tanh(W_i F + b_i) and W_I^l V for each attention layer, plus
 // the optional per-region entity labels used to name the attended thing. Allocated once for a model.
-class EncodedFrame {
+class H2RAT_API EncodedFrame {
  public:
   explicit EncodedFrame(std::shared_ptr<const Model> model);
   ~EncodedFrame();
@@ -167,19 +195,13 @@ class EncodedFrame {
   // most; lets assess() name the attended thing and pick a correction. Cleared by encode().
   std::array<std::int16_t, kNumRegions> region_entity{};
 
-  struct Data;
-  Data& data() noexcept { return *data_; }
-  const Data& data() const noexcept { return *data_; }
+  struct Data;  // defined inside the library only
 
  private:
+  friend struct detail::Access;
   std::unique_ptr<Data> data_;
 };
 
-struct Token {
-  char text[kMaxTokenBytes + 1] = {};  // NUL-terminated, after normalisation
-  std::int32_t id = 0;                 // vocabulary index
-  bool unknown = false;                // id is <unk>
-};
 
 struct FocusRegion {
   int row = 0, col = 0;
@@ -198,7 +220,8 @@ struct Assessment {
   std::array<Token, kMaxTokens> tokens{};
   int token_count = 0;
   int unknown_count = 0;
-  bool truncated = false;                            // the reminder had more than kMaxTokens tokens
+  bool truncated = false;                            // the reminder had more than max_tokens() tokens
+  int dropped_bytes = 0;                             // bytes of the reminder that were not valid UTF-8 (ignored)
   int border = 0;                                    // border ring actually applied
   // Failure avoidance: argmax P(correction | type, attended thing); -1 when the model has no table or the
   // frame has no entity labels.
@@ -207,12 +230,18 @@ struct Assessment {
   float correction_probability = 0.f;
 };
 
+// The up to kMaxFocus regions of highest attention, highest first (ties: the lower region index), with their
+// boxes in the 448x448 frame; zero-weight regions (those the border filter suppressed) are never reported.
+// Returns how many were written; the rest of `out` is reset. What assess() puts in Assessment::focus.
+H2RAT_API int focus_regions(const std::array<float, kNumRegions>& attention,
+                            std::array<FocusRegion, kMaxFocus>& out) noexcept;
+
 struct AssessOptions {
   int border = -1;  // ring of edge regions to suppress; -1 = the model's default
 };
 
 // Per-thread buffers. Construct once per thread (this allocates); encode() and assess() then allocate nothing.
-class Workspace {
+class H2RAT_API Workspace {
  public:
   explicit Workspace(std::shared_ptr<const Model> model);
   ~Workspace();
@@ -227,14 +256,28 @@ class Workspace {
   Status assess(const EncodedFrame& frame, std::string_view reminder, Assessment& out,
                 const AssessOptions& options = {}) noexcept;
 
-  struct Buffers;
+  struct Buffers;  // defined inside the library only
 
  private:
   std::shared_ptr<const Model> model_;
   std::unique_ptr<Buffers> buffers_;
 };
 
+// ---- logging ----------------------------------------------------------------------------------------------
+// The library never prints by itself: the few things it has to say outside a Status (a warning when an
+// encoder falls back to another backend, or runs a trunk mismatch the caller allowed) go to one callback.
+enum class LogLevel : std::uint8_t { info, warning };
+using LogCallback = void (*)(LogLevel level, const char* message, void* user_data);
+// nullptr restores the default, which writes "h2rat: warning: <message>" to stderr (info is dropped).
+// Thread-safe; the callback may be called from any thread that loads a model or opens an encoder, never
+// from encode() or assess(), one message at a time; it must not call set_log_callback itself.
+H2RAT_API void set_log_callback(LogCallback callback, void* user_data) noexcept;
+
+// SHA-256 of a file as 64 lower-case hex characters (how models name their trunk, and how tools fingerprint
+// the files they read). not_found / io_error with the path on failure.
+H2RAT_API Status sha256_file(const std::string& path, std::string& hex) noexcept;
+
 // Library version, "MAJOR.MINOR.PATCH".
-const char* version() noexcept;
+H2RAT_API const char* version() noexcept;
 
 }  // namespace h2rat

@@ -57,7 +57,7 @@ struct MonitorStats {
   Status last_error;             // the last encode failure (ok when none)
 };
 
-class Monitor {
+class H2RAT_API Monitor {
  public:
   // Opens the trunk (FrameEncoder::open), checks it against the model and starts the encoder thread.
   static Status open(std::shared_ptr<const Model> model, const MonitorOptions& options,

@@ -5,6 +5,8 @@
 #include <cstdarg>
 #include <cstdio>
 
+#include "h2rat/export.h"
+
 namespace h2rat {
 
 enum class StatusCode : int {
@@ -21,7 +23,7 @@ enum class StatusCode : int {
   internal,           // a bug: please report it
 };
 
-const char* status_code_name(StatusCode code) noexcept;
+H2RAT_API const char* status_code_name(StatusCode code) noexcept;
 
 class Status {
  public:

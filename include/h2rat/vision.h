@@ -6,8 +6,10 @@
 // A FrameEncoder is not thread-safe: use one per thread (or a Monitor, h2rat/monitor.h). Weights are held once.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -20,12 +22,12 @@ enum class Precision { auto_select, fp32, bf16, int8 };
 // How the oneDNN backend computes the trunk's 3x3 convolutions: direct, or by Winograd's F(4x4, 3x3) in fp32
 // (4x fewer multiplications; conv1_1, with 3 input channels, stays direct). OpenCV dnn runs direct only.
 enum class Algorithm { auto_select, direct, winograd };
-const char* backend_name(Backend b) noexcept;      // "auto", "opencv", "onednn"
-const char* precision_name(Precision p) noexcept;  // "auto", "fp32", "bf16", "int8"
-const char* algorithm_name(Algorithm a) noexcept;  // "auto", "direct", "winograd"
-bool parse_backend(const std::string& s, Backend& out) noexcept;
-bool parse_precision(const std::string& s, Precision& out) noexcept;
-bool parse_algorithm(const std::string& s, Algorithm& out) noexcept;
+H2RAT_API const char* backend_name(Backend b) noexcept;      // "auto", "opencv", "onednn"
+H2RAT_API const char* precision_name(Precision p) noexcept;  // "auto", "fp32", "bf16", "int8"
+H2RAT_API const char* algorithm_name(Algorithm a) noexcept;  // "auto", "direct", "winograd"
+H2RAT_API bool parse_backend(const std::string& s, Backend& out) noexcept;
+H2RAT_API bool parse_precision(const std::string& s, Precision& out) noexcept;
+H2RAT_API bool parse_algorithm(const std::string& s, Algorithm& out) noexcept;
 
 struct EncoderOptions {
   // The trunk ONNX; "" = the default search ($H2RAT_TRUNK, then third_party_weights/ next to the working
@@ -50,7 +52,7 @@ struct EncoderInfo {
   std::string trunk_sha256;   // of the ONNX file, lower-case hex
 };
 
-class FrameEncoder {
+class H2RAT_API FrameEncoder {
  public:
   virtual ~FrameEncoder() = default;
   static Status open(const EncoderOptions& options, std::unique_ptr<FrameEncoder>& out) noexcept;
@@ -69,6 +71,35 @@ std::string trunk_capabilities();
 
 // Refuses (trunk_mismatch) an encoder whose trunk is not the one the model was trained on; with
 // allow_mismatch the check only prints a warning to stderr and returns ok.
-Status check_trunk(const Model& model, const FrameEncoder& encoder, bool allow_mismatch) noexcept;
+H2RAT_API Status check_trunk(const Model& model, const FrameEncoder& encoder, bool allow_mismatch) noexcept;
+
+// Resolves a trunk path as every h2rat tool does: a non-empty request is used as is; "" searches $H2RAT_TRUNK,
+// then ./third_party_weights/, the source tree's third_party_weights/ and the install data dir. On failure
+// returns bad_trunk listing the places searched.
+H2RAT_API Status find_trunk(const std::string& requested, std::string& path) noexcept;
+
+// ---- static int8 calibration of the oneDNN trunk (what h2rat_calibrate runs) ------------------------------
+// "<trunk_path>.int8-calibration.json": where an encoder opened with Precision::int8 looks for the scales.
+H2RAT_API std::string int8_calibration_path(const std::string& trunk_path);
+
+struct Int8CalibrationRequest {
+  EncoderOptions encoder;                // trunk_path and threads are used; the fp32 oneDNN trunk runs
+  std::vector<std::string> image_paths;  // the calibration frames (the simulator's camera frames, ideally)
+  std::vector<std::string> image_names;  // how the file names them (e.g. relative to a dataset); empty = paths
+  std::string frames_description;        // where the frames come from, in words (kept in the file)
+  std::string output_path;               // "" = int8_calibration_path(trunk)
+  std::function<void(int done, int total)> progress;  // after each trunk run; may be empty
+};
+
+struct Int8CalibrationReport {
+  std::string output_path;
+  std::vector<std::string> layers;  // the convolutions, in order
+  std::vector<float> clip;          // each one's chosen ReLU-output clip (the value u8 255 stands for)
+  std::vector<float> observed_max;  // the largest ReLU output seen
+};
+
+// Runs the fp32 oneDNN trunk over the frames, picks each convolution's clip and writes the file. unsupported
+// in a build without oneDNN; bad_image names an unreadable frame; io_error when the file cannot be written.
+H2RAT_API Status calibrate_int8(const Int8CalibrationRequest& request, Int8CalibrationReport& out) noexcept;
 
 }  // namespace h2rat

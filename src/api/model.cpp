@@ -11,6 +11,7 @@
 
 #include "api/model_impl.h"
 #include "io/safetensors.h"
+#include "text/tokenizer.h"
 
 namespace h2rat {
 namespace {
@@ -88,11 +89,13 @@ Status parse_dims(const std::string& text, ModelDims& dims) {
     const char* name;
     int* value;
     int lo, hi;
-  } fields[] = {{"vocab_size", &dims.vocab_size, 3, kMaxVocabulary},
+  };
+  int layers = 0;  // the file says how many attention layers it has; this engine runs exactly two
+  const Field fields[] = {{"vocab_size", &dims.vocab_size, 3, kMaxVocabulary},
                 {"embed_dim", &dims.embed_dim, 1, kMaxDim},
                 {"hidden_dim", &dims.hidden_dim, 1, kMaxDim},
                 {"attention_dim", &dims.attention_dim, 1, kMaxDim},
-                {"num_layers", &dims.num_layers, nn::kAttentionLayers, nn::kAttentionLayers}};
+                {"num_layers", &layers, nn::kAttentionLayers, nn::kAttentionLayers}};
   // The optional terms of the attention score: absent means 0 (the paper's network).
   const Field optional[] = {{"context_kernel", &dims.context_kernel, 0, 5}, {"position", &dims.position, 0, 1}};
   for (const auto& item : j.items()) {
@@ -240,7 +243,7 @@ std::vector<Expected> expected_tensors(const ModelDims& d) {
       {"image_proj.bias", {H}},           {"answer.weight", {kNumTypes, H}},
       {"answer.bias", {kNumTypes}},
   };
-  for (int l = 0; l < d.num_layers; ++l) {
+  for (int l = 0; l < nn::kAttentionLayers; ++l) {
     const std::string p = "attention." + std::to_string(l) + ".";
     list.push_back({p + "image.weight", {K, H}});
     list.push_back({p + "reminder.weight", {K, H}});
@@ -415,12 +418,43 @@ const ModelDims& Model::dims() const noexcept { return impl_->weights.dims; }
 Recurrent Model::recurrent() const noexcept { return impl_->weights.precision; }
 const std::string& Model::recurrent_choice() const noexcept { return impl_->recurrent_choice; }
 const char* reminder_kernel() noexcept { return nn::kernel_name(nn::cpu_kernel()); }
+int Model::max_tokens() const noexcept { return impl_->max_tokens; }
 const std::string& Model::trunk_sha256() const noexcept { return impl_->trunk_sha256; }
 int Model::default_border() const noexcept { return impl_->border; }
 int Model::token_id(std::string_view token) const noexcept { return impl_->vocabulary.id(token); }
 const std::vector<std::string>& Model::vocabulary() const noexcept { return impl_->vocabulary.words(); }
 const std::vector<std::string>& Model::corrections() const noexcept { return impl_->corrections; }
 const std::vector<std::string>& Model::entities() const noexcept { return impl_->entities; }
+
+int Model::Impl::recommend(AbnormalType type, int entity, float* probability) const noexcept {
+  const int t = static_cast<int>(type), C = static_cast<int>(corrections.size());
+  int best = -1;
+  float best_p = 0.f;
+  if (C > 0 && t >= 0 && t < kNumTypes && entity >= 0 && entity < static_cast<int>(entities.size())) {
+    for (int c = 0; c < C; ++c) {
+      const float p = correction_probability(t, entity, c);
+      if (best < 0 || p > best_p) {
+        best = c;
+        best_p = p;
+      }
+    }
+  }
+  if (probability) *probability = best_p;
+  return best;
+}
+
+int Model::recommend(AbnormalType type, int entity, float* probability) const noexcept {
+  return impl_->recommend(type, entity, probability);
+}
+
+void Model::tokenize(std::string_view reminder, TokenizedReminder& out) const noexcept {
+  const text::TokenizeResult r = text::tokenize(reminder, out.tokens.data(), impl_->max_tokens);
+  out.count = r.count;
+  out.truncated = r.truncated;
+  out.dropped_bytes = r.invalid_bytes;
+  out.unknown_count = impl_->vocabulary.lookup(out.tokens.data(), r.count);
+  for (int i = r.count; i < kMaxTokens; ++i) out.tokens[static_cast<std::size_t>(i)] = Token{};
+}
 
 std::string Model::metadata(std::string_view key) const {
   auto it = impl_->metadata.find(std::string(key));

@@ -37,6 +37,8 @@ struct Model::Impl {
     return correction_table[(static_cast<std::size_t>(type) * E + static_cast<std::size_t>(entity)) * C +
                             static_cast<std::size_t>(correction)];
   }
+  // argmax_c P(c | type, entity), ties to the lower index; -1 without a table or for an entity out of range.
+  int recommend(AbnormalType type, int entity, float* probability) const noexcept;
 };
 
 struct EncodedFrame::Data {
@@ -49,5 +51,15 @@ struct Workspace::Buffers {
   nn::Scratch scratch;
   std::array<std::int32_t, kMaxTokens> ids{};
 };
+
+// The private halves of the public classes, for the engine's own code (and its internal tests).
+struct detail::Access {
+  static const Model::Impl& impl(const Model& m) noexcept { return *m.impl_; }
+  static EncodedFrame::Data& data(EncodedFrame& f) noexcept { return *f.data_; }
+  static const EncodedFrame::Data& data(const EncodedFrame& f) noexcept { return *f.data_; }
+};
+inline const Model::Impl& impl_of(const Model& m) noexcept { return detail::Access::impl(m); }
+inline EncodedFrame::Data& data_of(EncodedFrame& f) noexcept { return detail::Access::data(f); }
+inline const EncodedFrame::Data& data_of(const EncodedFrame& f) noexcept { return detail::Access::data(f); }
 
 }  // namespace h2rat

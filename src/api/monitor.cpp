@@ -1,12 +1,14 @@
 // h2rat::Monitor (include/h2rat/monitor.h): newest-frame encoding on a background thread, reminders answered
 // on the last published frame. Sees OpenCV only through cv::Mat (the frames it is given) and FrameEncoder.
 //
-// Threads and locks:
-//   push_mutex_     serialises callers of push_frame() (normally only the camera thread: uncontended);
-//   slot_mutex_     guards the pending slot, the stop flag and the counters: held for pointer swaps only;
-//   current_mutex_  guards the published frame: held by assess() for the reminder path (microseconds) and by
-//                   the encoder thread for one swap. No code path holds two of the last two at once except
-//                   stats(), which always takes slot_mutex_ first.
+// Threads and locks (members of Monitor::Impl):
+//   push_mutex     serialises callers of push_frame() (normally only the camera thread: uncontended);
+//   slot_mutex     guards the pending slot, the stop flag and the counters (slot_cv wakes the encoder
+//                  thread): held for pointer swaps only;
+//   current_mutex  guards the published frame (published_cv tells waiters a new one is out): held by assess()
+//                  for the reminder path (microseconds) and by the encoder thread for one swap.
+// The only nesting is push_mutex -> slot_mutex (push_frame); slot_mutex and current_mutex are never held
+// together (stats() takes one, lets it go, then takes the other), so no order can invert.
 // Three cv::Mat buffers circulate (incoming -> pending -> working -> incoming...) and two EncodedFrames
 // (current <-> building), so memory stays fixed however fast frames arrive.
 #include "h2rat/monitor.h"

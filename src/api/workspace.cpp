@@ -31,11 +31,7 @@ Workspace::~Workspace() = default;
 Workspace::Workspace(Workspace&&) noexcept = default;
 Workspace& Workspace::operator=(Workspace&&) noexcept = default;
 
-namespace {
-
-// Indices of the `count` largest values, largest first; ties go to the lower region index. Zero-weight
-// regions (suppressed by the border filter) are never reported.
-int top_regions(const std::array<float, kNumRegions>& p, std::array<FocusRegion, kMaxFocus>& out) {
+int focus_regions(const std::array<float, kNumRegions>& p, std::array<FocusRegion, kMaxFocus>& out) noexcept {
   std::array<bool, kNumRegions> taken{};
   int n = 0;
   for (; n < kMaxFocus; ++n) {
@@ -55,8 +51,10 @@ int top_regions(const std::array<float, kNumRegions>& p, std::array<FocusRegion,
   return n;
 }
 
+namespace {
+
 // The entity with the most layer-2 attention mass, then argmax P(correction | type, entity).
-void pick_correction(const Model::Impl& m, const EncodedFrame& frame, Assessment& a) {
+void pick_correction(const Model::Impl& m, const EncodedFrame& frame, Assessment& a) noexcept {
   a.attended_entity = -1;
   a.correction = -1;
   a.correction_probability = 0.f;
@@ -80,15 +78,7 @@ void pick_correction(const Model::Impl& m, const EncodedFrame& frame, Assessment
   for (int i = 1; i < labels; ++i)
     if (mass[i] > mass[best] || (mass[i] == mass[best] && label[i] < label[best])) best = i;
   a.attended_entity = label[best];
-  const int type = static_cast<int>(a.type);
-  const int C = static_cast<int>(m.corrections.size());
-  for (int c = 0; c < C; ++c) {
-    const float p = m.correction_probability(type, a.attended_entity, c);
-    if (a.correction < 0 || p > a.correction_probability) {
-      a.correction = c;
-      a.correction_probability = p;
-    }
-  }
+  a.correction = m.recommend(a.type, a.attended_entity, &a.correction_probability);
 }
 
 }  // namespace
@@ -99,7 +89,7 @@ Status Workspace::encode(const float* features, std::size_t count, EncodedFrame&
   if (count != static_cast<std::size_t>(kFeatureCount))
     return Status::Error(StatusCode::invalid_argument, "encode: expected %d features (14x14x512), got %zu",
                          kFeatureCount, count);
-  EncodedFrame::Data* data = &out.data();
+  EncodedFrame::Data* data = &data_of(out);
   if (data->model.get() != model_.get())
     return Status::Error(StatusCode::invalid_argument,
                          "encode: the frame was made for a different Model than this workspace's");
@@ -111,7 +101,7 @@ Status Workspace::encode(const float* features, std::size_t count, EncodedFrame&
   }
   data->valid = false;
   out.region_entity.fill(-1);
-  nn::encode_frame(model_->impl().weights, features, data->features);
+  nn::encode_frame(impl_of(*model_).weights, features, data->features);
   data->valid = true;
   return Status::Ok();
 }
@@ -120,10 +110,10 @@ Status Workspace::assess(const EncodedFrame& frame, std::string_view reminder, A
                          const AssessOptions& options) noexcept {
   if (!model_) return Status::Error(StatusCode::invalid_argument, "assess: the workspace has no model");
   if (!frame.valid()) return Status::Error(StatusCode::invalid_argument, "assess: the frame was not encoded");
-  if (frame.data().model.get() != model_.get())
+  if (data_of(frame).model.get() != model_.get())
     return Status::Error(StatusCode::invalid_argument,
                          "assess: the frame was encoded for a different Model than this workspace's");
-  const Model::Impl& m = model_->impl();
+  const Model::Impl& m = impl_of(*model_);
   const int border = options.border < 0 ? m.border : options.border;
   if (options.border < -1 || border > nn::kMaxBorder)
     return Status::Error(StatusCode::invalid_argument, "assess: border %d is outside [-1, %d]", options.border,
@@ -142,6 +132,7 @@ Status Workspace::assess(const EncodedFrame& frame, std::string_view reminder, A
     return Status::Error(StatusCode::invalid_argument, "assess: the reminder has no words");
   a.token_count = tokens.count;
   a.truncated = tokens.truncated;
+  a.dropped_bytes = tokens.invalid_bytes;
   a.unknown_count = m.vocabulary.lookup(a.tokens.data(), tokens.count);
   std::array<std::int32_t, kMaxTokens>& ids = buffers_->ids;
   for (int t = 0; t < tokens.count; ++t) ids[t] = a.tokens[t].id;
@@ -149,15 +140,15 @@ Status Workspace::assess(const EncodedFrame& frame, std::string_view reminder, A
   nn::Scratch& s = buffers_->scratch;
   const nn::Weights& w = m.weights;
   nn::run_lstm(w, ids.data(), tokens.count, s);
-  nn::attend(w, frame.data().features, 0, border, a.attention_layer1.data(), s);
-  nn::attend(w, frame.data().features, 1, border, a.attention.data(), s);
+  nn::attend(w, data_of(frame).features, 0, border, a.attention_layer1.data(), s);
+  nn::attend(w, data_of(frame).features, 1, border, a.attention.data(), s);
   nn::answer(w, s, a.probabilities.data());
   int best = 0;
   for (int i = 1; i < kNumTypes; ++i)
     if (a.probabilities[i] > a.probabilities[best]) best = i;
   a.type = static_cast<AbnormalType>(best);
   a.border = border;
-  a.focus_count = top_regions(a.attention, a.focus);
+  a.focus_count = focus_regions(a.attention, a.focus);
   pick_correction(m, frame, a);
   out = a;
   return Status::Ok();

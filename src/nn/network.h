@@ -106,14 +106,12 @@ struct Weights {
   // table made at load time; a step then costs only W_hh h. Memory: 32 d V bytes (8 MiB for d = 256,
   // V = 1000); a reminder reads only its own T columns.
   //
-  // Precision (measured against the float64 reference, tests/core parity, tolerance 1e-5 per component of
-  // R, whose smallest components are ~6e-4): W_hh h runs in float32 (the weights are float32 in the file,
-  // h is rounded to float for the product, float accumulation) - it is 98 % of the reminder path's FLOPs
-  // and reads 4 d^2 weights per word, so its precision sets the speed. Everything else of the recurrence
-  // runs in double: z = P[:, id] + W_hh h, the gates, c and h. Float32 there is what breaks parity: with z
-  // and the gates in float too the worst error is 2.1e-5 (P rounded to float alone gives 5.4e-6); with
-  // only the product in float it is 2e-6. The element-wise part is O(d) per word against the product's
-  // O(d^2), so double costs little.
+  // Precision: W_hh h runs in float32 (the weights are float32 in the file, h is rounded to float for the
+  // product, float accumulation): it is nearly all of the reminder path's FLOPs and reads 4 d^2 weights per
+  // word, so its precision sets the speed. Everything else of the recurrence runs in double (z = P[:, id] +
+  // W_hh h, the gates, c and h): float there is what breaks parity with the float64 reference, and the
+  // element-wise part is O(d) per word against the product's O(d^2), so double costs little. The errors of
+  // each choice are in docs/benchmarks.md ("reminder path").
   MatrixD input_table;
   // W_hh [4d, d] in panels (see kPanelRows); gate blocks i, f, g, o (PyTorch). Only the panels of `precision`
   // are kept once a model is loaded (the others are empty); the load-time tables below are made from the

@@ -185,7 +185,7 @@ class Emitter {
   Emitter(Token* out, int capacity) noexcept : out_(out), capacity_(out ? (capacity > 0 ? capacity : 0) : 0) {}
 
   bool full() const noexcept { return truncated_; }
-  TokenizeResult result() const noexcept { return {count_, truncated_}; }
+  TokenizeResult result() const noexcept { return {count_, truncated_, 0}; }
 
   // Emits an already-normalised word (from a table).
   void word(std::string_view w) noexcept {
@@ -338,6 +338,18 @@ std::size_t word(const unsigned char* s, std::size_t n, std::size_t start, Emitt
   return reader.end();
 }
 
+// Bytes that do not decode as UTF-8 (each one a separator to the tokenizer): counted over the whole input,
+// even past a truncation, so a caller can say that its text was damaged.
+int count_invalid_bytes(const unsigned char* s, std::size_t n) noexcept {
+  int invalid = 0;
+  for (std::size_t i = 0; i < n;) {
+    const CodePoint cp = decode(s, n, i);
+    if (cp.value < 0) ++invalid;
+    i += static_cast<std::size_t>(cp.length);
+  }
+  return invalid;
+}
+
 }  // namespace
 
 TokenizeResult tokenize(std::string_view reminder, Token* out, int capacity) noexcept {
@@ -359,7 +371,9 @@ TokenizeResult tokenize(std::string_view reminder, Token* out, int capacity) noe
       i += static_cast<std::size_t>(len);
     }
   }
-  return emit.result();
+  TokenizeResult result = emit.result();
+  result.invalid_bytes = count_invalid_bytes(s, n);
+  return result;
 }
 
 }  // namespace h2rat::text

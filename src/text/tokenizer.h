@@ -12,6 +12,7 @@ namespace h2rat::text {
 struct TokenizeResult {
   int count = 0;           // tokens written
   bool truncated = false;  // more tokens than capacity
+  int invalid_bytes = 0;   // bytes of the whole input that are not valid UTF-8 (read as separators)
 };
 
 // Writes at most `capacity` tokens into out[]: Token::text (NUL-filled after the word), with id reset to 0 and

@@ -1,6 +1,5 @@
 // check_trunk: the model's head is trained on one trunk's features; another trunk's features are garbage to it.
-#include <cstdio>
-
+#include "api/log.h"
 #include "h2rat/vision.h"
 
 namespace h2rat {
@@ -11,9 +10,10 @@ Status check_trunk(const Model& model, const FrameEncoder& encoder, bool allow_m
   if (expected == actual) return Status::Ok();
   const char* expected_text = expected.empty() ? "(none recorded)" : expected.c_str();
   if (allow_mismatch) {
-    std::fprintf(stderr, "h2rat: warning: trunk %s has SHA-256 %s but the model was trained on %s; "
-                 "answers may be meaningless (mismatch allowed by override)\n",
-                 encoder.info().trunk_path.c_str(), actual.c_str(), expected_text);
+    log_message(LogLevel::warning,
+                "trunk %s has SHA-256 %s but the model was trained on %s; answers may be meaningless "
+                "(mismatch allowed by override)",
+                encoder.info().trunk_path.c_str(), actual.c_str(), expected_text);
     return Status::Ok();
   }
   return Status::Error(StatusCode::trunk_mismatch, "trunk %s (SHA-256 %.12s...) is not the trunk the model was "

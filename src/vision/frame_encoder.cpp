@@ -2,12 +2,13 @@
 #include <cstdio>
 #include <cstring>
 
+#include "api/log.h"
 #include "h2rat/vision.h"
 #include "vision/opencv_trunk.h"
 #include "vision/trunk_manifest.h"
 
 // ---- oneDNN hook ------------------------------------------------------------------------------------------
-// The oneDNN backend (src/vision/onednn/, issue 4) plugs in here. It is compiled only with H2RAT_WITH_ONEDNN
+// The oneDNN backend (src/vision/onednn/) plugs in here. It is compiled only with H2RAT_WITH_ONEDNN
 // (CMake sets it when libdnnl-dev is found); without it, Backend::onednn is `unsupported` and auto means
 // OpenCV dnn.
 #if defined(H2RAT_WITH_ONEDNN)
@@ -85,7 +86,7 @@ Status open_onednn(const EncoderOptions& options, const TrunkManifest& manifest,
   (void)manifest;
   out.reset();
   return Status::Error(StatusCode::unsupported, "this libh2rat was built without the oneDNN backend "
-                       "(libdnnl-dev not found, or H2RAT_WITH_ONEDNN=OFF): use --backend opencv");
+                       "(libdnnl-dev not found, or H2RAT_WITH_ONEDNN=OFF): use the OpenCV backend");
 #endif
 }
 
@@ -105,7 +106,7 @@ Status open_auto(const EncoderOptions& options, const TrunkManifest& manifest,
   if (options.algorithm == Algorithm::winograd) return s;  // OpenCV dnn has no Winograd to fall back to
   const Status fallback = open_opencv_trunk(opencv, manifest, out);
   if (fallback) {
-    std::fprintf(stderr, "h2rat: warning: oneDNN backend unavailable (%s); using OpenCV dnn\n", s.message());
+    log_message(LogLevel::warning, "oneDNN backend unavailable (%s); using OpenCV dnn", s.message());
   }
   return fallback;
 #else

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "h2rat/status.h"
+#include "h2rat/h2rat.h"
 
 namespace h2rat {
 
@@ -30,7 +30,6 @@ class Sha256 {
 };
 
 std::string sha256_hex(const void* data, std::size_t size);
-// Hashes a file in 1 MiB chunks; not_found / io_error with the path on failure.
-Status sha256_file(const std::string& path, std::string& hex) noexcept;
+// sha256_file (the public API, h2rat/h2rat.h) hashes a file in 1 MiB chunks.
 
 }  // namespace h2rat

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "h2rat/vision.h"
 #include "vision/sha256.h"
 
 namespace h2rat {
@@ -189,7 +190,7 @@ Status find_trunk(const std::string& requested, std::string& path) noexcept {
         return Status::Ok();
       }
     }
-    return Status::Error(StatusCode::bad_trunk, "no VGG16 trunk: set --trunk or H2RAT_TRUNK, or %s (searched "
+    return Status::Error(StatusCode::bad_trunk, "no VGG16 trunk: give its path or set H2RAT_TRUNK, or %s (searched "
                          "./third_party_weights, %s/third_party_weights, %s)", kGetScriptHint, H2RAT_SOURCE_DIR,
                          H2RAT_INSTALL_DATADIR);
   } catch (const std::exception& e) {

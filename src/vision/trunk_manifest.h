@@ -48,9 +48,6 @@ Status parse_trunk_manifest(const std::string& json_text, const std::string& man
 // The default trunk file name written by get-vgg16-trunk.sh.
 constexpr const char* kDefaultTrunkFile = "vgg16-trunk.onnx";
 
-// Resolves EncoderOptions::trunk_path: a non-empty request is used as is; "" searches $H2RAT_TRUNK, then
-// ./third_party_weights/, the source tree's third_party_weights/ and the install data dir. On failure
-// returns bad_trunk listing the places searched.
-Status find_trunk(const std::string& requested, std::string& path) noexcept;
+// find_trunk (the public API, h2rat/vision.h) resolves EncoderOptions::trunk_path.
 
 }  // namespace h2rat

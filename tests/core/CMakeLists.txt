@@ -2,12 +2,12 @@
 # freedom of the real-time path, and parity with the PyTorch reference (tools/reference/make_reference.py).
 # One label per executable (h2rat_add_gtest passes LABELS to gtest_discover_tests unescaped).
 set(_core_libs nlohmann_json::nlohmann_json Eigen3::Eigen)
-h2rat_add_gtest(NAME core_safetensors SOURCES safetensors_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
-h2rat_add_gtest(NAME core_parity SOURCES parity_test.cpp LABELS parity LIBS ${_core_libs} TIMEOUT 60)
+h2rat_add_gtest(NAME core_safetensors INTERNAL SOURCES safetensors_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
+h2rat_add_gtest(NAME core_parity INTERNAL SOURCES parity_test.cpp LABELS parity LIBS ${_core_libs} TIMEOUT 60)
 h2rat_add_gtest(NAME core_model SOURCES model_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
-h2rat_add_gtest(NAME core_network SOURCES network_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
+h2rat_add_gtest(NAME core_network INTERNAL SOURCES network_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
 h2rat_add_gtest(NAME core_allocations SOURCES alloc_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
-h2rat_add_gtest(NAME core_kernels SOURCES kernel_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
+h2rat_add_gtest(NAME core_kernels INTERNAL SOURCES kernel_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
 add_test(NAME core_reference_fixtures COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_reference.py
          WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
 set_tests_properties(core_reference_fixtures PROPERTIES LABELS "parity" TIMEOUT 120)

@@ -169,7 +169,7 @@ void expect_kernels_agree(const testing::ModelSpec& spec, bool expect_exp_form,
   const std::shared_ptr<const Model> model = load(spec, precision);
   ASSERT_TRUE(model);
   ASSERT_EQ(model->recurrent(), precision);
-  nn::Weights portable = model->impl().weights;
+  nn::Weights portable = impl_of(*model).weights;
   portable.kernel = nn::Kernel::generic;
   nn::FrameFeatures frame;
   frame.resize(model->dims());
@@ -188,7 +188,7 @@ void expect_kernels_agree(const testing::ModelSpec& spec, bool expect_exp_form,
   EXPECT_LE(R_error(b), 1.0) << "generic, in units of the tolerance";
   for (nn::Kernel kernel : kernels) {
     SCOPED_TRACE(nn::kernel_name(kernel));
-    nn::Weights fast = model->impl().weights;
+    nn::Weights fast = impl_of(*model).weights;
     fast.kernel = kernel;
     const Outputs a = run(fast, frame, ids);
     EXPECT_LE(R_error(a), 1.0) << "in units of the tolerance";
@@ -278,7 +278,7 @@ TEST(Kernels, CompactRecurrentStaysNearFp32) {
     ASSERT_TRUE(model);
     for (nn::Kernel kernel : kernels) {
       SCOPED_TRACE(std::string(recurrent_name(bound.precision)) + " " + nn::kernel_name(kernel));
-      nn::Weights w = model->impl().weights, w32 = reference->impl().weights;
+      nn::Weights w = impl_of(*model).weights, w32 = impl_of(*reference).weights;
       w.kernel = w32.kernel = kernel;
       nn::FrameFeatures frame;
       frame.resize(model->dims());

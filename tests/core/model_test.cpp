@@ -44,7 +44,7 @@ TEST(Model, LoadsAValidFile) {
   EXPECT_EQ(model->dims().embed_dim, 8);
   EXPECT_EQ(model->dims().hidden_dim, 16);
   EXPECT_EQ(model->dims().attention_dim, 12);
-  EXPECT_EQ(model->dims().num_layers, 2);
+  EXPECT_EQ(model->max_tokens(), kMaxTokens);
   EXPECT_EQ(model->default_border(), 2);
   EXPECT_EQ(model->trunk_sha256(), std::string(64, 'a'));
   EXPECT_EQ(model->vocabulary().size(), 12u);

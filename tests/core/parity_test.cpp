@@ -129,7 +129,7 @@ TEST_F(Parity, EveryCaseMatchesPyTorch) {
     scratch.resize(model->dims());
     std::vector<std::int32_t> ids;
     for (int t = 0; t < a.token_count; ++t) ids.push_back(a.tokens[t].id);
-    nn::run_lstm(model->impl().weights, ids.data(), a.token_count, scratch);
+    nn::run_lstm(impl_of(*model).weights, ids.data(), a.token_count, scratch);
     const double r = worst(scratch.u.data(), c.at("R"), model->dims().hidden_dim);
     int where1 = -1, where2 = -1;
     const double a1 = worst(a.attention_layer1.data(), c.at("attention1"), kNumRegions, &where1);

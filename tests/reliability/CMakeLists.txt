@@ -5,7 +5,6 @@ find_package(Threads REQUIRED)
 set(_rel_libs nlohmann_json::nlohmann_json)
 add_executable(reliability_digest digest_main.cpp)
 target_link_libraries(reliability_digest PRIVATE h2rat nlohmann_json::nlohmann_json Threads::Threads)
-target_include_directories(reliability_digest PRIVATE ${H2RAT_SOURCE_DIR}/src)
 h2rat_target_defaults(reliability_digest)
 
 h2rat_add_gtest(NAME reliability_concurrency SOURCES concurrency_test.cpp LABELS unit
@@ -14,7 +13,7 @@ target_compile_definitions(reliability_concurrency PRIVATE
                            H2RAT_DIGEST_BINARY="$<TARGET_FILE:reliability_digest>")
 add_dependencies(reliability_concurrency reliability_digest)
 
-h2rat_add_gtest(NAME reliability_bad_input SOURCES bad_input_test.cpp LABELS unit
+h2rat_add_gtest(NAME reliability_bad_input INTERNAL SOURCES bad_input_test.cpp LABELS unit
                 LIBS ${_rel_libs} TIMEOUT 120)
 
 # h2rat_infer on bad input (the rows tests/infer does not run), on the built binary; nothing is encoded.

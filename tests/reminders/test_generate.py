@@ -16,7 +16,7 @@ sys.path.insert(0, TOOL)
 import generate as gen  # noqa: E402
 import grammar_engine  # noqa: E402
 
-# The fixed table of issue 6: id -> type (the scenario is K = kitchen, F = factory).
+# The fixed table of the sixteen cases (src/sim/cases/cases.h): id -> type (the scenario is K = kitchen, F = factory).
 CASE_TABLE = {
     "K-A1": "wrong_action", "K-A2": "wrong_action", "K-P1": "wrong_pose", "K-P2": "wrong_pose",
     "K-R1": "wrong_region", "K-R2": "wrong_region", "K-S1": "wrong_spatial_relation",

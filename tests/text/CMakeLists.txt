@@ -1,14 +1,13 @@
 # Text tests: the tokenizer against the vectors shared with the Python twin, the vocabulary, and the Python
 # side itself (parity: both read tokenizer_cases.tsv).
-h2rat_add_gtest(NAME text_tokenizer SOURCES test_tokenizer.cpp LABELS parity TIMEOUT 120)
+h2rat_add_gtest(NAME text_tokenizer INTERNAL SOURCES test_tokenizer.cpp LABELS parity TIMEOUT 120)
 # (one label each: h2rat_add_gtest passes LABELS unescaped to gtest_discover_tests, so a second label would
 # be read as a property name.)
-h2rat_add_gtest(NAME text_vocabulary SOURCES test_vocabulary.cpp LABELS unit TIMEOUT 60)
+h2rat_add_gtest(NAME text_vocabulary INTERNAL SOURCES test_vocabulary.cpp LABELS unit TIMEOUT 60)
 
 # The C++ tokenizer as a filter (hex in, hex tokens out) for the Python side's differential test.
 add_executable(text_tokenize_cli tokenize_cli.cpp)
-target_link_libraries(text_tokenize_cli PRIVATE h2rat)
-target_include_directories(text_tokenize_cli PRIVATE ${H2RAT_SOURCE_DIR}/src)
+target_link_libraries(text_tokenize_cli PRIVATE h2rat_internal)
 h2rat_target_defaults(text_tokenize_cli)
 
 add_test(NAME text_python_tokenizer

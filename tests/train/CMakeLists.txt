@@ -1,4 +1,4 @@
-# Training and evaluation tools (issue 7): the metric and dataset code of h2rat_eval/h2rat_extract in C++, the
+# Training and evaluation tools: the metric and dataset code of h2rat_eval/h2rat_extract in C++, the
 # Python tools (tools/train), and a tiny end-to-end pipeline on synthetic data (label slow).
 h2rat_add_gtest(NAME train_attention_metric SOURCES test_attention_metric.cpp LABELS unit TIMEOUT 60
                 LIBS h2rat_eval_metrics h2rat_dataset)

@@ -2,7 +2,7 @@
 """End-to-end test of the training pipeline on a tiny SYNTHETIC dataset (ctest label slow):
 make_synthetic_dataset (4 cases, one per type, sharing 8 frames) -> h2rat_extract (interrupted with --limit, resumed, stale cache refused) ->
 train.py (a few epochs) -> h2rat_eval --json (the C++ engine loads the exported model) -> checks that the
-type accuracy is well above chance (0.25) and that the JSON has the issue's schema.
+type accuracy is well above chance (0.25) and that the JSON has the documented schema.
 
     /usr/bin/python3 tests/train/pipeline_test.py --extract BIN --eval BIN --work DIR
 """

@@ -1,4 +1,4 @@
-// The evaluation metric of issue 7 (apps/h2rat_eval/attention_metric.cpp) on hand-made maps whose answers are
+// The evaluation metric (apps/h2rat_eval/attention_metric.cpp) on hand-made maps whose answers are
 // worked out by hand, and the dataset layer's fp16 conversion and index checks (apps/h2rat_extract/dataset.cpp).
 #include <array>
 #include <cmath>

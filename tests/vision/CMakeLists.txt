@@ -2,13 +2,13 @@
 # OpenCV dnn encoder on the real trunk plus parity with an independent PyTorch forward (parity: they need
 # third_party_weights/get-vgg16-trunk.sh and FAIL, saying so, without it).
 set(_vision_libs nlohmann_json::nlohmann_json)
-h2rat_add_gtest(NAME vision_sha256 SOURCES sha256_test.cpp LABELS unit TIMEOUT 60)
-h2rat_add_gtest(NAME vision_manifest SOURCES manifest_test.cpp LABELS unit LIBS ${_vision_libs} TIMEOUT 60)
-h2rat_add_gtest(NAME vision_preprocess SOURCES preprocess_test.cpp LABELS unit TIMEOUT 60)
-h2rat_add_gtest(NAME vision_encoder_errors SOURCES encoder_errors_test.cpp LABELS unit LIBS ${_vision_libs}
+h2rat_add_gtest(NAME vision_sha256 INTERNAL SOURCES sha256_test.cpp LABELS unit TIMEOUT 60)
+h2rat_add_gtest(NAME vision_manifest INTERNAL SOURCES manifest_test.cpp LABELS unit LIBS ${_vision_libs} TIMEOUT 60)
+h2rat_add_gtest(NAME vision_preprocess INTERNAL SOURCES preprocess_test.cpp LABELS unit TIMEOUT 60)
+h2rat_add_gtest(NAME vision_encoder_errors INTERNAL SOURCES encoder_errors_test.cpp LABELS unit LIBS ${_vision_libs}
                 TIMEOUT 60)
-h2rat_add_gtest(NAME vision_encoder SOURCES encoder_test.cpp LABELS parity TIMEOUT 300)
-h2rat_add_gtest(NAME vision_parity SOURCES parity_test.cpp LABELS parity TIMEOUT 300)
+h2rat_add_gtest(NAME vision_encoder INTERNAL SOURCES encoder_test.cpp LABELS parity TIMEOUT 300)
+h2rat_add_gtest(NAME vision_parity INTERNAL SOURCES parity_test.cpp LABELS parity TIMEOUT 300)
 if(H2RAT_WITH_ONEDNN)
   # The tests see which backends this libh2rat offers (the library's own define is private).
   target_compile_definitions(vision_encoder_errors PRIVATE H2RAT_WITH_ONEDNN=1)

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Benchmark of the trainer's cost at the issue's scale, without a dataset: one training epoch (and one
+"""Benchmark of the trainer's cost at the shipped model's scale, without a dataset: one training epoch (and one
 validation pass) over --frames frames x --per-frame reminders, with RANDOM pool5-like features (timing only:
 nothing is learned from them) and reminders from tools/reminders/generate.py.
 

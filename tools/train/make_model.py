@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Trains the two recipes of issue 7 (type labels only; type labels + KL supervision of the layer-2
+"""Trains the two first recipes of the model card (type labels only; type labels + KL supervision of the layer-2
 attention) and keeps the one that scores better on the VALIDATION part of the train split (never the test
 split): score = (type accuracy + attention accuracy) / 2.
 

@@ -5,7 +5,7 @@
 
 It is NOT the simulator's data and a model trained on it is not a model of the robot: the frames are a
 textured background with flat coloured shapes standing in for the cup, the gripper, the gear, the bins...
-Each of the sixteen cases puts its attention truth on the shapes that the case's human looks at (issue 6's
+Each of the sixteen cases puts its attention truth on the shapes that the case's human looks at (the cases'
 table), so a network can only score well on attention by reading the reminder and finding the named shape.
 Reminders are not written: the pairs come from tools/reminders/generate.py (docs/dataset-format.md, rule 4).
 Every case of a scenario has a sample on every frame of that scenario (so only the reminder tells the cases
@@ -51,7 +51,7 @@ OBJECTS = {
     },
 }
 
-# What the person looks at in each case (issue 6's table), as stand-in object names.
+# What the person looks at in each case (the cases' table), as stand-in object names.
 TARGETS = {
     "K-A1": ("water_cup", "hand"), "K-A2": ("water_cup",), "K-P1": ("hand",), "K-P2": ("forearm",),
     "K-R1": ("bottle",), "K-R2": ("hand", "sink"), "K-S1": ("water_cup", "spot"), "K-S2": ("water_cup", "plate"),

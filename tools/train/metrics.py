@@ -1,4 +1,4 @@
-"""The evaluation metrics of issue 7, in numpy (the trainer's validation; h2rat_eval has the C++ twin in
+"""The evaluation metrics, in numpy (the trainer's validation; h2rat_eval has the C++ twin in
 apps/h2rat_eval/attention_metric.cpp, and tests/train checks both on the same hand-made cases).
 
 Attention transfer as the H2R-AT paper measures it, per sample:

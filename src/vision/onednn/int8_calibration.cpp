@@ -14,14 +14,14 @@
 
 namespace h2rat::onednn {
 
-std::string int8_calibration_path(const std::string& trunk_path) { return trunk_path + ".int8-calibration.json"; }
+std::string int8_calibration_path(const std::string& trunk_path) { return h2rat::int8_calibration_path(trunk_path); }
 
 Status read_int8_calibration(const std::string& path, const std::string& trunk_sha256,
                              Int8Calibration& out) noexcept {
   std::ifstream in(path);
   if (!in)
     return Status::Error(StatusCode::not_found,
-                         "no int8 calibration %s: make it with h2rat_calibrate --trunk <trunk> <images...>",
+                         "no int8 calibration %s: make it with h2rat_calibrate (h2rat::calibrate_int8)",
                          path.c_str());
   try {
     const nlohmann::json j = nlohmann::json::parse(in);

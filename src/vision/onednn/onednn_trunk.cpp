@@ -4,6 +4,7 @@
 
 #include <cstdio>
 
+#include "api/log.h"
 #include "vision/onednn/int8_calibration.h"
 #include "vision/onednn/vgg16_graph.h"
 #include "vision/onednn/vgg16_weights.h"
@@ -46,7 +47,7 @@ Status to_graph_precision(Precision requested, const onednn::CpuCapabilities& cp
       if (!cpu.native_bf16)
         return Status::Error(StatusCode::unsupported,
                              "bf16 needs a CPU with native bf16 (avx512_core_bf16 or AMX); oneDNN reports %s: "
-                             "use --precision fp32 or int8",
+                             "use fp32 or int8",
                              cpu.isa.c_str());
       out = GraphPrecision::bf16;
       return Status::Ok();
@@ -69,7 +70,7 @@ GraphPrecision choose_auto(const onednn::CpuCapabilities& cpu, const TrunkManife
     const Status st = read_calibration(manifest, calibration);
     calibrated = st.ok();
     if (!st && st.code() != StatusCode::not_found)
-      std::fprintf(stderr, "h2rat: warning: precision auto does not use int8: %s\n", st.message());
+      log_message(LogLevel::warning, "precision auto does not use int8: %s", st.message());
   }
   return onednn::auto_graph_precision(cpu, calibrated);
 }
@@ -135,17 +136,13 @@ Status check_geometry(const TrunkManifest& manifest) {
 
 }  // namespace
 
-// The rule for auto: the fastest precision the CPU supports whose type and attention accuracy
-// (h2rat_eval) are within one point of fp32.
-// - int8 passes it: on 160 simulator test frames (640 pairs, the shipped model, h2rat_eval), int8 with the
-//   simulator-frame calibration scores type 0.9734 / attention 0.7363 against fp32's 0.9703 / 0.7381
-//   (+0.3 / -0.2 points; docs/benchmarks.md has the commands). That was measured on AVX2, where the weights
-//   use 7 bits; with VNNI they use 8, which only makes the weights finer. int8 is the fastest only with VNNI
-//   (vpdpbusd: 4 u8 x s8 products per 32-bit lane in one instruction; AMX tiles do more): without it, AVX2
-//   needs three instructions per 32 products and int8 runs no faster than fp32 (measured,
-//   docs/benchmarks.md), so such CPUs keep fp32.
-// - bf16 (7e-3 relative L2 on pool5 in the probe) where the CPU has native bf16 dot products. Every
-//   oneDNN ISA with bf16 also has VNNI, so bf16 is chosen only for a trunk without a calibration file.
+// The rule for auto: the fastest precision the CPU supports whose type and attention accuracy
+// (h2rat_eval) are within one point of fp32 (docs/benchmarks.md has the measurements and commands).
+// - int8 passes it with the simulator-frame calibration, and it is the fastest only with VNNI (vpdpbusd: 4
+//   u8 x s8 products per 32-bit lane in one instruction; AMX tiles do more): without it, AVX2 needs three
+//   instructions per 32 products and int8 runs no faster than fp32, so such CPUs keep fp32.
+// - bf16 where the CPU has native bf16 dot products. Every oneDNN ISA with bf16 also has VNNI, so bf16 is
+//   chosen only for a trunk without a calibration file.
 onednn::GraphPrecision onednn::auto_graph_precision(const CpuCapabilities& cpu, bool int8_calibrated) noexcept {
   if (cpu.int8_vnni && int8_calibrated) return GraphPrecision::int8;
   return cpu.native_bf16 ? GraphPrecision::bf16 : GraphPrecision::fp32;

@@ -1,8 +1,8 @@
-// What h2rat_extract and h2rat_eval share about running the trunk: the encoder flags (--trunk, --backend,
-// --precision, --algorithm, --threads), opening the FrameEncoder they ask for, reading a frame file, and reporting a
-// failed Status as the exit code both tools document. One copy, so the two tools cannot drift apart. Also the
-// head's --recurrent flag (h2rat_infer, h2rat_eval).
-// Built as the static library h2rat_encoder_cli (apps/h2rat_extract/CMakeLists.txt); not part of libh2rat.
+// What h2rat_infer, h2rat_extract and h2rat_eval share about running the trunk: the encoder flags (--trunk,
+// --backend, --precision, --algorithm, --threads), opening the FrameEncoder they ask for, reading a frame file, and
+// reporting a failed Status as the exit code the tools document. One copy, so the tools cannot drift apart. Also
+// the head's --recurrent flag (h2rat_infer, h2rat_eval).
+// Part of the static library h2rat_app_common (apps/common/CMakeLists.txt); not part of libh2rat.
 #pragma once
 
 #include <memory>
