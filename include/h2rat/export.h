@@ -10,3 +10,10 @@
 #else
 #define H2RAT_API
 #endif
+
+// H2RAT_LOCAL keeps a nested class of an exported one (the Impl behind a public class) out of the exports.
+#if defined(__GNUC__) && !defined(_WIN32)
+#define H2RAT_LOCAL __attribute__((visibility("hidden")))
+#else
+#define H2RAT_LOCAL
+#endif

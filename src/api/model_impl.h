@@ -15,7 +15,7 @@ namespace h2rat {
 // The format version this build reads (h2rat.format_version).
 constexpr int kFormatVersion = 1;
 
-struct Model::Impl {
+struct H2RAT_LOCAL Model::Impl {
   nn::Weights weights;
   text::Vocabulary vocabulary;
   std::string trunk_sha256;
@@ -41,13 +41,13 @@ struct Model::Impl {
   int recommend(AbnormalType type, int entity, float* probability) const noexcept;
 };
 
-struct EncodedFrame::Data {
+struct H2RAT_LOCAL EncodedFrame::Data {
   std::shared_ptr<const Model> model;
   nn::FrameFeatures features;
   bool valid = false;
 };
 
-struct Workspace::Buffers {
+struct H2RAT_LOCAL Workspace::Buffers {
   nn::Scratch scratch;
   std::array<std::int32_t, kMaxTokens> ids{};
 };

@@ -33,7 +33,7 @@ EntityLabels no_entities() {
 }
 }  // namespace
 
-struct Monitor::Impl {
+struct H2RAT_LOCAL Monitor::Impl {
   Impl(std::shared_ptr<const Model> m, std::unique_ptr<FrameEncoder> enc, const MonitorOptions& o)
       : model(std::move(m)), encoder(std::move(enc)), assess_options(o.assess), encode_ws(model), assess_ws(model),
         features(kFeatureCount), current(std::make_unique<EncodedFrame>(model)),
