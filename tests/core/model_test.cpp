@@ -44,7 +44,7 @@ TEST(Model, LoadsAValidFile) {
   EXPECT_EQ(model->dims().embed_dim, 8);
   EXPECT_EQ(model->dims().hidden_dim, 16);
   EXPECT_EQ(model->dims().attention_dim, 12);
-  EXPECT_EQ(model->max_tokens(), kMaxTokens);
+  EXPECT_EQ(model->max_tokens(), 16) << "the file's h2rat.max_tokens";
   EXPECT_EQ(model->default_border(), 2);
   EXPECT_EQ(model->trunk_sha256(), std::string(64, 'a'));
   EXPECT_EQ(model->vocabulary().size(), 12u);
@@ -276,6 +276,16 @@ TEST(Model, CorrectionTable) {
   ASSERT_TRUE(load(spec, &model)) << load(spec).message();
   EXPECT_EQ(model->entities(), (std::vector<std::string>{"cup", "bowl"}));
   EXPECT_EQ(model->corrections(), (std::vector<std::string>{"open", "lower", "rotate"}));
+  // recommend: argmax over corrections of the (type, entity) row; -1 outside the table.
+  float p = -1.f;
+  EXPECT_EQ(model->recommend(AbnormalType::wrong_pose, 0, &p), 1);  // cup: {0.25, 0.75, 0}
+  EXPECT_FLOAT_EQ(p, 0.75f);
+  EXPECT_EQ(model->recommend(AbnormalType::wrong_region, 1, &p), 2);  // bowl: {0.2, 0.3, 0.5}
+  EXPECT_FLOAT_EQ(p, 0.5f);
+  EXPECT_EQ(model->recommend(AbnormalType::wrong_region, 2, &p), -1);
+  EXPECT_EQ(p, 0.f);
+  EXPECT_EQ(model->recommend(AbnormalType::wrong_region, -1), -1);
+  EXPECT_EQ(model->recommend(static_cast<AbnormalType>(7), 0), -1);
 
   nlohmann::json bad = nlohmann::json::parse(correction_table());
   bad["probabilities"][2][1] = {0.2, 0.3, 0.6};

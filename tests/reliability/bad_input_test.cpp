@@ -211,13 +211,65 @@ TEST_F(Reminders, TenThousandCharactersAreTruncated) {
 }
 
 TEST_F(Reminders, InvalidUtf8AndNulBytesSeparateWords) {
-  ASSERT_TRUE(assess(std::string_view("qa\xc3\x28qb\xf0\x28\x8c\x28", 10)));
+  // \xc3 and \xf0 start sequences that \x28 breaks, \x8c is a lone continuation byte: three dropped bytes.
+  const std::string_view damaged("qa\xc3\x28qb\xf0\x28\x8c\x28", 10);
+  ASSERT_TRUE(assess(damaged));
   EXPECT_EQ(a_.token_count, 2);
+  EXPECT_EQ(a_.dropped_bytes, 3) << "the answer says how many bytes of the reminder were not UTF-8";
+  TokenizedReminder t;
+  model_->tokenize(damaged, t);
+  EXPECT_EQ(t.count, 2);
+  EXPECT_EQ(t.dropped_bytes, 3);
+  EXPECT_STREQ(t.tokens[1].text, a_.tokens[1].text) << "Model::tokenize reads a reminder as assess does";
   const std::string with_nul("qa\0qb\0\0qc", 9);
   ASSERT_TRUE(assess(with_nul));
   EXPECT_EQ(a_.token_count, 3) << "NUL is a separator, not the end of the reminder";
   EXPECT_STREQ(a_.tokens[2].text, "qc");
   EXPECT_EQ(a_.unknown_count, 0);
+  EXPECT_EQ(a_.dropped_bytes, 0) << "NUL is valid UTF-8";
+}
+
+TEST_F(Reminders, TokenizeAgreesWithAssessOnEveryField) {
+  for (std::string_view r : {std::string_view("qa qb"), std::string_view("zz qa zz"),
+                             std::string_view(" \t "), std::string_view("\xff\xfeqa", 4)}) {
+    TokenizedReminder t;
+    model_->tokenize(r, t);
+    const Status s = assess(r);
+    ASSERT_EQ(s.ok(), t.count > 0) << "assess refuses exactly the reminders with no tokens: " << s.message();
+    if (!s) continue;
+    EXPECT_EQ(t.count, a_.token_count);
+    EXPECT_EQ(t.unknown_count, a_.unknown_count);
+    EXPECT_EQ(t.truncated, a_.truncated);
+    EXPECT_EQ(t.dropped_bytes, a_.dropped_bytes);
+    for (int i = 0; i < t.count; ++i) {
+      EXPECT_STREQ(t.tokens[i].text, a_.tokens[i].text);
+      EXPECT_EQ(t.tokens[i].id, a_.tokens[i].id);
+      EXPECT_EQ(t.tokens[i].unknown, a_.tokens[i].unknown);
+    }
+  }
+}
+
+TEST_F(Reminders, FocusRegionsIsWhatAssessReports) {
+  ASSERT_TRUE(assess("qa qb"));
+  std::array<FocusRegion, kMaxFocus> focus;
+  EXPECT_EQ(focus_regions(a_.attention, focus), a_.focus_count);
+  for (int i = 0; i < a_.focus_count; ++i) {
+    EXPECT_EQ(focus[i].row, a_.focus[i].row);
+    EXPECT_EQ(focus[i].col, a_.focus[i].col);
+    EXPECT_EQ(focus[i].box, a_.focus[i].box);
+  }
+  // Zero-weight regions are never reported, ties go to the lower region.
+  std::array<float, kNumRegions> p{};
+  p[30] = 0.5f;
+  p[20] = 0.25f;
+  p[10] = 0.25f;
+  ASSERT_EQ(focus_regions(p, focus), 3);
+  EXPECT_EQ(focus[0].row * kGridSize + focus[0].col, 30);
+  EXPECT_EQ(focus[1].row * kGridSize + focus[1].col, 10);
+  EXPECT_EQ(focus[2].row * kGridSize + focus[2].col, 20);
+  EXPECT_EQ(focus[0].box, (std::array<int, 4>{2 * kRegionPixels, 2 * kRegionPixels, 3 * kRegionPixels,
+                                               3 * kRegionPixels}));
+  EXPECT_EQ(focus[3].weight, 0.f);
 }
 
 // ---- images ---------------------------------------------------------------------------------------------

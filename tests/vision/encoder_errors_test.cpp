@@ -156,5 +156,40 @@ TEST(CheckTrunk, RefusesAMismatchUnlessOverridden) {
   EXPECT_NE(warning.find("warning"), std::string::npos) << warning;
 }
 
+// The allowed mismatch's warning goes to the caller's log callback, and nothing to stderr, until the
+// default is restored.
+TEST(CheckTrunk, WarningGoesToTheLogCallback) {
+  const std::string trained(64, 'a'), other(64, 'b');
+  const auto model = model_trained_on(trained);
+  ASSERT_NE(model, nullptr);
+  struct Seen {
+    int count = 0;
+    LogLevel level = LogLevel::info;
+    std::string message;
+  } seen;
+  set_log_callback(
+      [](LogLevel level, const char* message, void* user) {
+        auto* s = static_cast<Seen*>(user);
+        ++s->count;
+        s->level = level;
+        s->message = message;
+      },
+      &seen);
+  ::testing::internal::CaptureStderr();
+  EXPECT_TRUE(check_trunk(*model, StandInEncoder(other), true));
+  const std::string printed = ::testing::internal::GetCapturedStderr();
+  set_log_callback(nullptr, nullptr);
+  EXPECT_EQ(printed, "") << "the library printed although a callback was set";
+  EXPECT_EQ(seen.count, 1);
+  EXPECT_EQ(seen.level, LogLevel::warning);
+  EXPECT_NE(seen.message.find("bbbbbbbbbbbb"), std::string::npos) << seen.message;
+
+  ::testing::internal::CaptureStderr();
+  EXPECT_TRUE(check_trunk(*model, StandInEncoder(other), true));
+  EXPECT_NE(::testing::internal::GetCapturedStderr().find("h2rat: warning:"), std::string::npos)
+      << "set_log_callback(nullptr) restores stderr";
+  EXPECT_EQ(seen.count, 1);
+}
+
 }  // namespace
 }  // namespace h2rat
