@@ -67,7 +67,7 @@ class H2RAT_API FrameEncoder {
 // What this build and CPU offer the trunk, in one line for --version: the backends, oneDNN's ISA and the
 // convolution fp32 runs by default, e.g. "trunk backends: opencv, onednn (avx512_core); fp32 convolution:
 // winograd F(4x4,3x3), avx512 transforms". (What an open encoder runs is in its EncoderInfo.)
-std::string trunk_capabilities();
+H2RAT_API std::string trunk_capabilities();
 
 // Refuses (trunk_mismatch) an encoder whose trunk is not the one the model was trained on; with
 // allow_mismatch the check only prints a warning to stderr and returns ok.

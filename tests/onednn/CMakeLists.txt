@@ -8,7 +8,7 @@ endif()
 h2rat_add_gtest(NAME onednn_parity_test INTERNAL SOURCES onednn_parity_test.cpp onednn_test_support.cpp
                 LABELS parity TIMEOUT 600)
 # Our Winograd layer against a direct convolution, layer by layer, every transform kernel: fast.
-h2rat_add_gtest(NAME winograd_test SOURCES winograd_test.cpp LABELS unit LIBS h2rat_dnnl)
+h2rat_add_gtest(NAME winograd_test INTERNAL SOURCES winograd_test.cpp LABELS unit LIBS h2rat_dnnl)
 # Options, precision selection, calibration files and bad trunks: fast.
 h2rat_add_gtest(NAME onednn_unit_test INTERNAL SOURCES onednn_unit_test.cpp onednn_test_support.cpp LABELS unit)
 # encode() must not allocate: counts every malloc of the process (its own executable, because it replaces
