@@ -5,8 +5,9 @@
 #   bash tools/demo.sh            # after tools/install-deps.sh and tools/build.sh
 #
 # Writes into out/ (git-ignored): frame.png (the robot camera's 448x448 frame at the moment a person would
-# speak), truth.json (where the person looks, from the simulator), overlay.png (frame + attention heat map +
-# focus box), answer.txt. Environment: H2RAT_BUILD_DIR (default build/; H2RAT_SIM, H2RAT_INFER name the two
+# speak), truth.json (where the person looks, from the simulator), labels.json + labels.ids.png (what each pixel
+# shows, as the robot's own perception would know it: h2rat_infer names the attended thing and the correction
+# from them), overlay.png (frame + attention + focus box + legend), answer.txt. Environment: H2RAT_BUILD_DIR (default build/; H2RAT_SIM, H2RAT_INFER name the two
 # binaries directly), H2RAT_MODEL (default
 # models/h2rat-jaco.safetensors), H2RAT_DEMO_CASE (K-P1: the hand comes down rotated, its fingers cannot close
 # round the cup), H2RAT_DEMO_SEED (1), H2RAT_DEMO_REMINDER.
@@ -35,11 +36,12 @@ mkdir -p "$out"
 #    scene at its start when this build's simulator has no cases yet.
 if "$sim" render --help > /dev/null 2>&1; then
   say "rendering case $case_id (seed $seed) to its reminder moment..."
-  "$sim" render --case "$case_id" --seed "$seed" --out "$out/frame.png" --truth "$out/truth.json" > "$out/render.json"
-  say "frame: $out/frame.png; where a person looks: $out/truth.json"
+  "$sim" render --case "$case_id" --seed "$seed" --out "$out/frame.png" --truth "$out/truth.json" \
+    --labels "$out/labels.json" > "$out/render.json"
+  say "frame: $out/frame.png; where a person looks: $out/truth.json; what each pixel shows: $out/labels.json"
 else
   say "this simulator has no 'render --case'; rendering the kitchen scene at its start instead"
-  "$sim" scene --scenario kitchen --seed "$seed" --out "$out/frame.png" > "$out/legend.json"
+  "$sim" scene --scenario kitchen --seed "$seed" --out "$out/frame.png" --labels "$out/labels.json" > "$out/legend.json"
 fi
 
 # 2. The answer, or an honest statement that there is no model to give one.
@@ -54,6 +56,13 @@ if [ ! -f "$model" ]; then
 fi
 say "reminder: \"$reminder\""
 echo
-"$infer" --image "$out/frame.png" --reminder "$reminder" --model "$model" --overlay "$out/overlay.png" | tee "$out/answer.txt"
+"$infer" --image "$out/frame.png" --reminder "$reminder" --labels "$out/labels.json" --model "$model" \
+  --overlay "$out/overlay.png" | tee "$out/answer.txt"
 echo
+# The recommendation in one line, with what it is about (from the answer above).
+correction=$(sed -n 's/^correction: //p' "$out/answer.txt")
+about=$(sed -n 's/^ *about the \([^ ]*\).*/\1/p' "$out/answer.txt")
+if [ -n "$correction" ]; then
+  say "recommended correction: ${correction}${about:+ (about the $about)}"
+fi
 say "answer: $out/answer.txt; picture: $out/overlay.png"

@@ -62,7 +62,7 @@ has() { [ -e "$tmp/x/$1" ] || [ -L "$tmp/x/$1" ]; }
 need() { has "$1" || die "missing in the package: /$1"; }
 libdir=$(cd "$tmp/x" && dirname "$(find usr -name 'libh2rat.so' | head -1)")
 [ "$libdir" != . ] || die "no libh2rat.so in the package"
-for h in h2rat.h status.h vision.h monitor.h; do need usr/include/h2rat/$h; done
+for h in h2rat.h status.h vision.h monitor.h labels.h; do need usr/include/h2rat/$h; done
 need "$libdir/libh2rat.so"
 real=$(cd "$tmp/x/$libdir" && ls libh2rat.so.*.*.* 2>/dev/null | head -1) || true
 [ -n "$real" ] && [ -f "$tmp/x/$libdir/$real" ] || die "no versioned libh2rat.so.X.Y.Z in /$libdir"

@@ -5,6 +5,6 @@ if(NOT H2RAT_WITH_ONEDNN)
 endif()
 add_executable(h2rat_calibrate main.cpp)
 # h2rat_dataset (apps/h2rat_extract) reads a dataset's index for --dataset.
-target_link_libraries(h2rat_calibrate PRIVATE h2rat_dataset h2rat CLI11::CLI11)
+target_link_libraries(h2rat_calibrate PRIVATE h2rat_dataset h2rat_cli_support h2rat CLI11::CLI11)
 h2rat_target_defaults(h2rat_calibrate)
 install(TARGETS h2rat_calibrate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

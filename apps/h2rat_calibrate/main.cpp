@@ -19,6 +19,7 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include "cli_support.h"
 #include "dataset.h"
 #include "h2rat/vision.h"
 
@@ -100,6 +101,8 @@ void draw_progress(int done, int total) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Chooses the int8 scales of h2rat's oneDNN trunk from a set of frames."};
+  h2rat_cli::setup_help(app, "h2rat_calibrate --dataset data/sim --split train --per-case 2\n"
+                             "h2rat_calibrate frames/ --frames \"our lab camera, 2026-12\"");
   std::string trunk, output;
   std::string frames, dataset, split = "train";
   int threads = 0, per_case = 2;
@@ -114,7 +117,7 @@ int main(int argc, char** argv) {
   app.add_option("--per-case", per_case, "with --dataset: frames per case")->check(CLI::Range(1, 100000))
       ->needs(dataset_opt);
   app.add_option("images", inputs, "image files or folders of images")->excludes(dataset_opt);
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = h2rat_cli::parse(app, argc, argv, "h2rat_calibrate"); rc >= 0) return rc;
 
   std::vector<std::string> images, names;
   if (!dataset.empty()) {

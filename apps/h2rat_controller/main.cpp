@@ -25,6 +25,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli_support.h"
 #include "h2rat/monitor.h"
 #include "sim/render/renderer.h"
 #include "sim/cases/nominal.h"
@@ -232,6 +233,10 @@ int run(const Options& o) {
 
 int main(int argc, char** argv) {
   CLI::App app{"h2rat_controller: a simulated JACO arm doing its task while h2rat answers reminders"};
+  h2rat_cli::setup_help(app,
+                        "printf '1.0\\tyour fingers will not close around that cup\\n' > reminders.txt\n"
+                        "h2rat_controller --scenario kitchen --seed 1 --model models/h2rat-jaco.safetensors --script reminders.txt",
+                        "Exit codes: 0 ok, 1 simulation failure, 2 usage, 4 bad model, 5 trunk missing/invalid/mismatched.");
   Options o;
   app.add_option("--scenario", o.scenario, "kitchen or factory")->check(CLI::IsMember({"kitchen", "factory"}));
   app.add_option("--seed", o.seed, "scene seed")->check(CLI::Range(0LL, 4294967295LL));
@@ -247,11 +252,6 @@ int main(int argc, char** argv) {
   app.add_option("--repeats", o.repeats, "extra assess() calls per reminder, for the latency statistics")
       ->check(CLI::Range(0, 100000));
   app.add_flag("--allow-trunk-mismatch", o.allow_trunk_mismatch, "run with a model trained on another trunk");
-  app.footer("Exit codes: 0 ok, 1 simulation failure, 2 usage, 4 bad model, 5 trunk missing/invalid/mismatched.");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = h2rat_cli::parse(app, argc, argv, "h2rat_controller"); rc >= 0) return rc;
   return run(o);
 }

@@ -3,7 +3,7 @@
 // tau = 0.5, per type), with the border filter off and on, against a uniform and an all-objects reference map.
 //
 //   h2rat_eval DIR [--model M.safetensors] [--split test|train|all] [--features TAG | --encode]
-//                  [--backend B --precision P --threads N --trunk T.onnx] [--border-ring R]
+//                  [--backend B --precision P --threads N --trunk T.onnx] [--border R]
 //                  [--plot PR.png] [--json] [--reminders FILE.tsv [--frames-per-reminder N]]
 //                  [--recurrent fp32|fp16|bf16|int8|auto]
 //
@@ -34,6 +34,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utils/logger.hpp>
 
+#include "cli_support.h"
 #include "attention_metric.h"
 #include "dataset.h"
 #include "encoder_cli.h"
@@ -530,6 +531,11 @@ int run(Options o) {
 int main(int argc, char** argv) {
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   CLI::App app{"Scores an H2R-AT model on a dataset directory (type accuracy, attention transfer, references)"};
+  h2rat_cli::setup_help(
+      app,
+      "h2rat_sim generate --out data/sim --per-case 20 --seed 1000 && h2rat_extract data/sim   # make DIR first\n"
+      "h2rat_eval data/sim --model models/h2rat-jaco.safetensors\n"
+      "h2rat_eval --reminders ../shared/reference/dev-reminders.tsv   # fresh simulator frames, no DIR needed");
   Options o;
   app.add_option("DIR", o.dir, "Dataset directory (docs/dataset-format.md)");
   app.add_option("--model", o.model, "Model file (h2rat safetensors)");
@@ -538,8 +544,9 @@ int main(int argc, char** argv) {
   app.add_option("--features", o.features, "Use this feature cache of DIR/features (e.g. onednn-bf16)");
   app.add_flag("--encode", o.encode, "Encode the frames now instead of reading a cache");
   h2rat_cli::add_encoder_flags(app, o.encoder);
-  app.add_option("--border-ring", o.border_ring, "Ring width for the 'border filter on' condition (default: the "
-                 "model's default, or 1 when that is 0)")->check(CLI::Range(0, 6));
+  app.add_option("--border", o.border_ring, "Ring width for the 'border filter on' condition (-1: the model's "
+                 "default, or 1 when that is 0); the same option as h2rat_infer's --border")->check(CLI::Range(-1, 6));
+  app.add_option("--border-ring", o.border_ring, "old name of --border")->check(CLI::Range(-1, 6))->group("");
   app.add_option("--plot", o.plot, "Write the P-R curves over tau to this PNG");
   app.add_flag("--json", o.json_out, "Print the results as JSON");
   app.add_option("--figure", o.figure, "Write a picture like the paper's Figure 3 (per type: frame, robot and "
@@ -561,7 +568,7 @@ int main(int argc, char** argv) {
   h2rat_cli::add_recurrent_flag(app, o.recurrent);
   app.set_version_flag("--version", std::string("h2rat_eval ") + h2rat::version() +
                                         h2rat_cli::reminder_path_version(o.recurrent));
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = h2rat_cli::parse(app, argc, argv, "h2rat_eval"); rc >= 0) return rc;
   if (o.dir.empty() && o.reminders.empty()) {
     std::fprintf(stderr, "h2rat_eval: give a dataset directory (see --help)\n");
     return 2;

@@ -22,6 +22,7 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/core/utils/logger.hpp>
 
+#include "cli_support.h"
 #include "dataset.h"
 #include "encoder_cli.h"
 #include "h2rat/h2rat.h"
@@ -198,6 +199,8 @@ int run(const Options& o) {
 int main(int argc, char** argv) {
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   CLI::App app{"Encodes every frame of a dataset directory into a cached fp16 feature file (resumable)"};
+  h2rat_cli::setup_help(app, "h2rat_sim generate --out data/sim --per-case 20 --seed 1000   # a dataset to encode\n"
+                             "h2rat_extract data/sim --backend onednn --precision bf16");
   Options o;
   app.add_option("DIR", o.dir, "Dataset directory (docs/dataset-format.md)")->required();
   h2rat_cli::add_encoder_flags(app, o.encoder);
@@ -205,6 +208,6 @@ int main(int argc, char** argv) {
   app.add_option("--limit", o.limit, "Encode at most N more frames (then stop; run again to go on)")
       ->check(CLI::NonNegativeNumber);
   app.set_version_flag("--version", std::string("h2rat_extract ") + h2rat::version());
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = h2rat_cli::parse(app, argc, argv, "h2rat_extract"); rc >= 0) return rc;
   return run(o);
 }

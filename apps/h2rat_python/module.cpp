@@ -27,6 +27,7 @@
 #include <opencv2/core.hpp>
 
 #include "encoder_cli.h"
+#include "frame_checks.h"
 #include "h2rat/h2rat.h"
 #include "h2rat/monitor.h"
 #include "h2rat/vision.h"
@@ -138,9 +139,11 @@ py::array_t<float> float_array(const std::array<float, h2rat::kNumRegions>& v) {
 }
 
 // The answer as h2rat_infer --json writes it (report.h), with both attention maps as NumPy float32 arrays.
-py::dict answer_dict(const h2rat::Model& model, const h2rat::Assessment& a, const h2rat_infer::Timings& t,
-                     const h2rat::EncoderInfo& encoder) {
-  py::dict d = to_python(h2rat_infer::assessment_json(model, a, t, encoder));
+// `c` holds the model path, the frame's size and its warnings; the reminder's are added here.
+py::dict answer_dict(const h2rat::Model& model, const h2rat::Assessment& a, h2rat_infer::AnswerContext c) {
+  const std::vector<std::string> reminder = h2rat_infer::reminder_warnings(a);
+  c.warnings.insert(c.warnings.end(), reminder.begin(), reminder.end());
+  py::dict d = to_python(h2rat_infer::assessment_json(model, a, c));
   d["attention"] = float_array(a.attention);
   d["attention_layer1"] = float_array(a.attention_layer1);
   return d;
@@ -243,6 +246,7 @@ struct Frame {
   h2rat::EncodedFrame encoded;
   int width = 0, height = 0;
   double encode_ms = 0;
+  std::vector<std::string> warnings;  // about the image (h2rat_infer::frame_warnings)
 };
 
 // ---- h2rat.Engine ----------------------------------------------------------------------------------------
@@ -283,11 +287,13 @@ class Engine {
     check_border(options.border);
     h2rat::Assessment a;
     h2rat_infer::Timings t;
+    const Frame* answered = nullptr;
     if (py::isinstance<Frame>(what)) {
       const Frame& frame = what.cast<const Frame&>();
       if (!region_entity.is_none())
         throw StatusError(h2rat::StatusCode::invalid_argument,
                           "region_entity goes with the image: give it to encode(image, region_entity)");
+      answered = &frame;
       if (frame.model != model_)
         throw StatusError(h2rat::StatusCode::invalid_argument,
                           "the frame was encoded by another Engine (another model); encode it with this one");
@@ -306,8 +312,18 @@ class Engine {
       if (labels) scratch_->encoded.region_entity = *labels;
       t.encode_ms = scratch_->encode_ms;
       assess_locked(scratch_->encoded, reminder, options, a, t);
+      answered = scratch_.get();
     }
-    return answer_dict(*model_, a, t, encoder_->info());
+    h2rat_infer::AnswerContext c = h2rat_infer::answer_context(model_path_, *model_, encoder_->info(), t,
+                                                               answered->width, answered->height);
+    c.warnings = answered->warnings;
+    c.region_entity = answered->encoded.region_entity;
+    c.labelled = std::any_of(c.region_entity.begin(), c.region_entity.end(), [](std::int16_t e) { return e >= 0; });
+    if (c.labelled) {
+      c.labels_source = "region_entity";
+      for (std::int16_t e : c.region_entity) c.label_report.labelled_regions += e >= 0;
+    }
+    return answer_dict(*model_, a, std::move(c));
   }
 
   py::dict info() const { return encoder_dict(encoder_->info(), model_path_); }
@@ -323,6 +339,7 @@ class Engine {
     frame.encode_ms = ms_since(start);
     frame.width = image.cols;
     frame.height = image.rows;
+    frame.warnings = h2rat_infer::frame_warnings(image);
   }
 
   void assess_locked(const h2rat::EncodedFrame& frame, const std::string& reminder,
@@ -365,6 +382,8 @@ class Monitor {
     py::array keep;
     const cv::Mat mat = image_mat(image, keep);
     const std::optional<EntityLabels> labels = entity_labels(region_entity, *model_);
+    pushed_width_ = mat.cols;  // a camera's frames share one size: the answer's boxes use the last one's
+    pushed_height_ = mat.rows;
     py::gil_scoped_release release;
     monitor_->push_frame(mat, t, labels ? &*labels : nullptr);  // copies the pixels
   }
@@ -380,7 +399,8 @@ class Monitor {
       t.assess_ms = ms_since(start);
       t.encode_ms = monitor_->stats().last_encode_ms;
     }
-    py::dict d = answer_dict(*model_, a, t, monitor_->encoder_info());
+    py::dict d = answer_dict(*model_, a, h2rat_infer::answer_context(model_path_, *model_, monitor_->encoder_info(), t,
+                                                                     pushed_width_, pushed_height_));
     py::dict frame;
     frame["sequence"] = seen.sequence;
     frame["timestamp"] = seen.timestamp;
@@ -409,6 +429,7 @@ class Monitor {
 
   py::dict info() const { return encoder_dict(monitor_->encoder_info(), model_path_); }
   const h2rat::Model& model() const { return *model_; }
+  int pushed_width_ = h2rat::kFrameSize, pushed_height_ = h2rat::kFrameSize;
 
  private:
   std::string model_path_;

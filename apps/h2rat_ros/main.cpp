@@ -43,6 +43,7 @@ struct PushedFrame {
   std_msgs::Header header;
   sensor_msgs::ImageConstPtr message;  // kept only while /h2rat/overlay has subscribers (`image` may point into it)
   cv::Mat image;
+  int width = 0, height = 0;           // of the image, for the answer's boxes in its pixels
 };
 
 struct Params {
@@ -90,6 +91,7 @@ class Node {
       ROS_FATAL("h2rat_ros: cannot load the model %s: %s", path.c_str(), s.message());
       return false;
     }
+    model_path_ = path;
     if (p_.threads < 0) {
       ROS_FATAL("h2rat_ros: ~threads must be >= 0 (0 = all cores)");
       return false;
@@ -141,6 +143,8 @@ class Node {
     PushedFrame f;
     f.sequence = ++pushed_;  // callbacks run one at a time (ros::spin), so this matches the Monitor's count
     f.header = msg->header;
+    f.width = image.cols;
+    f.height = image.rows;
     if (want_overlay()) {
       f.message = msg;
       f.image = image;
@@ -187,11 +191,16 @@ class Node {
       return;
     }
     t.encode_ms = monitor_->stats().last_encode_ms;
-    nlohmann::json j = h2rat_infer::assessment_json(*model_, a, t, monitor_->encoder_info());
+    PushedFrame shown;
+    const bool found = find(seen.sequence, shown);
+    h2rat_infer::AnswerContext c =
+        h2rat_infer::answer_context(model_path_, *model_, monitor_->encoder_info(), t, found ? shown.width : h2rat::kFrameSize,
+                                    found ? shown.height : h2rat::kFrameSize);
+    c.warnings = h2rat_infer::reminder_warnings(a);
+    nlohmann::json j = h2rat_infer::assessment_json(*model_, a, c);
     j["reminder"] = reminder;
     nlohmann::json frame = {{"sequence", seen.sequence}, {"timestamp", seen.timestamp}, {"age_ms", seen.age_ms}};
-    PushedFrame shown;
-    if (find(seen.sequence, shown)) {
+    if (found) {
       frame["seq"] = shown.header.seq;
       frame["stamp"] = {{"secs", shown.header.stamp.sec}, {"nsecs", shown.header.stamp.nsec}};
       frame["frame_id"] = shown.header.frame_id;
@@ -217,10 +226,7 @@ class Node {
                         overlay_pub_.getTopic().c_str());
       return;
     }
-    char caption[200];
-    std::snprintf(caption, sizeof(caption), "%s %.2f  \"%.60s\"", h2rat::type_name(a.type),
-                  a.probabilities[static_cast<int>(a.type)], reminder.c_str());
-    cv::Mat picture = h2rat_infer::render_overlay(shown.image, a, caption);
+    cv::Mat picture = h2rat_infer::render_overlay(shown.image, a, h2rat_infer::overlay_text(*model_, a, reminder));
     if (picture.type() != CV_8UC3) return;
     sensor_msgs::Image out;
     out.header = shown.header;
@@ -236,6 +242,7 @@ class Node {
   }
 
   Params p_;
+  std::string model_path_;
   std::shared_ptr<const h2rat::Model> model_;
   std::unique_ptr<h2rat::Monitor> monitor_;
   ros::Publisher assessment_pub_, overlay_pub_;

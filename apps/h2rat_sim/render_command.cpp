@@ -1,5 +1,6 @@
-// h2rat_sim render --case ID --seed N --out FRAME.png --truth TRUTH.json [--video CLIP.mp4]
-// Runs one abnormal execution to its reminder moment; writes the 448x448 frame there and the attention truth.
+// h2rat_sim render --case ID --seed N --out FRAME.png --truth TRUTH.json [--labels LABELS.json] [--video CLIP.mp4]
+// Runs one abnormal execution to its reminder moment; writes the 448x448 frame there, the attention truth and,
+// with --labels, the frame's entity labels for `h2rat_infer --labels`.
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -8,12 +9,15 @@
 #include <opencv2/videoio.hpp>
 
 #include "command.h"
+#include "sim/avoid/entities.h"
+#include "sim/avoid/label_file.h"
 #include "sim/cases/sample.h"
+#include "sim/scene/scene_view.h"
 
 namespace {
 
 struct RenderArgs {
-  std::string case_id, out, truth, video;
+  std::string case_id, out, truth, labels, video;
   long long seed = 0;
 };
 
@@ -45,6 +49,15 @@ int run_render(const RenderArgs& a) {
       std::cerr << "h2rat_sim render: cannot write '" << a.truth << "'\n";
       return 1;
     }
+    if (!a.labels.empty()) {
+      // The case's world is the scene's (same construction order), so its entity ids name the id buffer's.
+      const scene::SceneWorld world = scene::make_scene_world(info->scenario, static_cast<std::uint32_t>(a.seed));
+      const std::string error = avoid::write_labels(a.labels, s.ids, avoid::entity_class_table(*world.world));
+      if (!error.empty()) {
+        std::cerr << "h2rat_sim render: " << error << "\n";
+        return 1;
+      }
+    }
     if (!a.video.empty()) {
       cv::VideoWriter writer(a.video, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), options.clip_fps,
                              cv::Size(cases::kFrameSize, cases::kFrameSize));
@@ -68,10 +81,16 @@ int run_render(const RenderArgs& a) {
 void add_render(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("render", "Run an abnormal case to its reminder moment; write the frame and attention truth");
   auto args = std::make_shared<RenderArgs>();
-  cmd->add_option("--case", args->case_id, "case id, K-A1 ... F-S2")->required();
+  cmd->add_option("--case", args->case_id,
+                  "case id: K-A1 K-A2 K-P1 K-P2 K-R1 K-R2 K-S1 K-S2 F-A1 F-A2 F-P1 F-P2 F-R1 F-R2 F-S1 F-S2 "
+                  "(`h2rat_sim cases` says what each is)")
+      ->required();
   cmd->add_option("--seed", args->seed, "scene seed (0..4294967295)")->required();
   cmd->add_option("--out", args->out, "the 448x448 frame at the moment, PNG")->required();
   cmd->add_option("--truth", args->truth, "attention truth, JSON (docs/dataset-format.md)")->required();
+  cmd->add_option("--labels", args->labels,
+                  "entity labels of the frame for h2rat_infer --labels: a JSON legend and, beside it, its id image "
+                  "(LABELS without .json + .ids.png)");
   cmd->add_option("--video", args->video, "a clip around the moment (2 s before, 1 s after), MP4");
   cmd->callback([args, &exit_code] { exit_code = run_render(*args); });
 }

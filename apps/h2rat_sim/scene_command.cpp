@@ -1,4 +1,4 @@
-// h2rat_sim scene --scenario kitchen|factory --seed N --out FRAME.png [--ids IDS.png] [--size WxH]
+// h2rat_sim scene --scenario kitchen|factory --seed N --out FRAME.png [--ids IDS.png] [--labels L.json] [--size WxH]
 // Renders a scene at its start (the arm in its Home pose) and prints the id legend as JSON.
 #include <cstdio>
 #include <iostream>
@@ -8,6 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "command.h"
+#include "sim/avoid/entities.h"
+#include "sim/avoid/label_file.h"
 #include "sim/render/renderer.h"
 #include "sim/scene/scene_view.h"
 
@@ -31,7 +33,7 @@ bool write_png(const std::string& path, const cv::Mat& image) {
 }
 
 struct SceneArgs {
-  std::string scenario, out, ids, ids_color, size = "448x448";
+  std::string scenario, out, ids, ids_color, labels, size = "448x448";
   long long seed = 0;
   bool no_arm = false;
   int supersample = 2;
@@ -67,6 +69,13 @@ int run_scene(const SceneArgs& a) {
       std::cerr << "h2rat_sim scene: cannot write '" << a.ids << "'\n";
       return 1;
     }
+    if (!a.labels.empty()) {
+      const std::string error = avoid::write_labels(a.labels, view.ids, avoid::entity_class_table(*s.world));
+      if (!error.empty()) {
+        std::cerr << "h2rat_sim scene: " << error << "\n";
+        return 1;
+      }
+    }
     if (!a.ids_color.empty() && !write_png(a.ids_color, render::colorize_ids(view.ids))) {
       std::cerr << "h2rat_sim scene: cannot write '" << a.ids_color << "'\n";
       return 1;
@@ -86,6 +95,9 @@ void add_scene(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", args->seed, "layout seed (0..4294967295)")->required();
   cmd->add_option("--out", args->out, "colour frame, PNG")->required();
   cmd->add_option("--ids", args->ids, "id buffer as a 16-bit PNG (pixel value = entity id, see the legend)");
+  cmd->add_option("--labels", args->labels,
+                  "entity labels of the frame for h2rat_infer --labels: a JSON legend and, beside it, its id image "
+                  "(LABELS without .json + .ids.png)");
   cmd->add_option("--ids-color", args->ids_color, "id buffer as a colour-coded PNG for people");
   cmd->add_option("--size", args->size, "image size WxH (default 448x448; the HD view is 1280x720)");
   cmd->add_flag("--no-arm", args->no_arm, "leave the arm out");

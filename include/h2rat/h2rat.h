@@ -152,6 +152,8 @@ class H2RAT_API Model {
   int max_tokens() const noexcept;
   // SHA-256 (lower-case hex) of the VGG16 trunk file the head was trained on.
   const std::string& trunk_sha256() const noexcept;
+  // SHA-256 (lower-case hex) of the model file itself (of the buffer, for load_from_memory): which model answered.
+  const std::string& sha256() const noexcept;
   // Border ring (in regions) suppressed by default; 0 = off.
   int default_border() const noexcept;
   // Index of a lower-case token in the vocabulary, or the index of <unk>.

@@ -102,4 +102,8 @@ struct Int8CalibrationReport {
 // in a build without oneDNN; bad_image names an unreadable frame; io_error when the file cannot be written.
 H2RAT_API Status calibrate_int8(const Int8CalibrationRequest& request, Int8CalibrationReport& out) noexcept;
 
+// The trunk file FrameEncoder::open would load for EncoderOptions::trunk_path = `requested` ("" = the default
+// search); bad_trunk saying where it looked when there is none.
+Status find_trunk_file(const std::string& requested, std::string& path) noexcept;
+
 }  // namespace h2rat

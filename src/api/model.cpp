@@ -12,6 +12,7 @@
 #include "api/model_impl.h"
 #include "io/safetensors.h"
 #include "text/tokenizer.h"
+#include "vision/sha256.h"
 
 namespace h2rat {
 namespace {
@@ -364,7 +365,8 @@ void choose_recurrent(Recurrent requested, Model::Impl& m) {
   nn::keep_only_recurrent(w);
 }
 
-Status build(const io::TensorFile& file, const LoadOptions& options, std::shared_ptr<const Model>& out) noexcept {
+Status build(const io::TensorFile& file, const LoadOptions& options, std::string sha256,
+             std::shared_ptr<const Model>& out) noexcept {
   try {
     auto impl = std::make_unique<Model::Impl>();
     Status s;
@@ -378,6 +380,7 @@ Status build(const io::TensorFile& file, const LoadOptions& options, std::shared
                            static_cast<int>(options.recurrent));
     assemble(file, impl->weights);
     choose_recurrent(options.recurrent, *impl);
+    impl->sha256 = std::move(sha256);
     out = Model::Impl::make(std::move(impl));
     return Status::Ok();
   } catch (const std::bad_alloc&) {
@@ -399,14 +402,23 @@ Status Model::load_from_memory(const void* data, std::size_t size, std::shared_p
                                const LoadOptions& options) noexcept {
   io::TensorFile file;
   Status s = io::parse_safetensors(data, size, file);
-  return s ? build(file, options, out) : s;
+  if (!s) return s;
+  std::string sha256;
+  try {
+    sha256 = sha256_hex(data, size);
+  } catch (const std::exception&) {
+    return Status::Error(StatusCode::bad_model, "model: out of memory while loading");
+  }
+  return build(file, options, std::move(sha256), out);
 }
 
 Status Model::load(const std::string& path, std::shared_ptr<const Model>& out, const LoadOptions& options) noexcept {
   io::TensorFile file;
   Status s = io::read_safetensors(path, file);
   if (!s) return s;
-  s = build(file, options, out);
+  std::string sha256;
+  if (s = sha256_file(path, sha256); !s) return s;
+  s = build(file, options, std::move(sha256), out);
   if (!s) return Status::Error(s.code(), "%s (file %s)", s.message(), path.c_str());
   return s;
 }
@@ -420,6 +432,7 @@ const std::string& Model::recurrent_choice() const noexcept { return impl_->recu
 const char* reminder_kernel() noexcept { return nn::kernel_name(nn::cpu_kernel()); }
 int Model::max_tokens() const noexcept { return impl_->max_tokens; }
 const std::string& Model::trunk_sha256() const noexcept { return impl_->trunk_sha256; }
+const std::string& Model::sha256() const noexcept { return impl_->sha256; }
 int Model::default_border() const noexcept { return impl_->border; }
 int Model::token_id(std::string_view token) const noexcept { return impl_->vocabulary.id(token); }
 const std::vector<std::string>& Model::vocabulary() const noexcept { return impl_->vocabulary.words(); }

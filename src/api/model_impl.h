@@ -19,6 +19,7 @@ struct H2RAT_LOCAL Model::Impl {
   nn::Weights weights;
   text::Vocabulary vocabulary;
   std::string trunk_sha256;
+  std::string sha256;  // of the model file's bytes
   int border = 0;
   int max_tokens = kMaxTokens;
   // Correction table: P(correction | type, entity), [kNumTypes][entities][corrections] flattened; empty when

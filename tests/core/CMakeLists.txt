@@ -8,6 +8,7 @@ h2rat_add_gtest(NAME core_model SOURCES model_test.cpp LABELS unit LIBS ${_core_
 h2rat_add_gtest(NAME core_network INTERNAL SOURCES network_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
 h2rat_add_gtest(NAME core_allocations SOURCES alloc_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
 h2rat_add_gtest(NAME core_kernels INTERNAL SOURCES kernel_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
+h2rat_add_gtest(NAME core_labels SOURCES labels_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
 add_test(NAME core_reference_fixtures COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_reference.py
          WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
 set_tests_properties(core_reference_fixtures PROPERTIES LABELS "parity" TIMEOUT 120)

@@ -1,7 +1,8 @@
 // h2rat_infer answering on the real VGG16 trunk (random-weight fixture head: the answers mean nothing, but
-// every path and the output schema are exercised). Four frame encodings in all, so the suite stays short:
-// one --image --json --overlay run, one --batch run (many requests on the same frame, encoded once), one
-// --video run of two frames with a 10,000-character reminder holding invalid UTF-8.
+// every path and the output schema are exercised). Few frame encodings, so the suite stays short: one --image
+// --json --overlay run, one --batch run (many requests on the same frame, encoded once), one --video run of
+// two frames with a 10,000-character reminder holding invalid UTF-8, and the labels, box-convention and
+// warning runs (a 1280x720 frame with boxes, an id image, an 8x8 and a one-colour frame).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,9 +12,11 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "cli_test_support.h"
+#include "h2rat/labels.h"
 
 namespace {
 
@@ -43,12 +46,14 @@ class InferAnswers : public ::testing::Test {
 TempDir* InferAnswers::dir_ = nullptr;
 
 // Checks one answer object against the README's schema; returns its layer-2 attention.
-std::vector<float> check_schema(const json& j, bool batch) {
+std::vector<float> check_schema(const json& j, bool batch, bool labelled = false) {
   std::set<std::string> keys;
   for (auto it = j.begin(); it != j.end(); ++it) keys.insert(it.key());
-  std::set<std::string> expected{"type", "probabilities", "attention", "attention_layer1", "focus", "correction",
-                                 "tokens", "unknown_words", "timing_ms", "backend", "precision", "algorithm",
-                                 "isa", "recurrent", "reminder_kernel"};
+  std::set<std::string> expected{"type", "probabilities", "attention", "attention_layer1", "frame_size", "focus",
+                                 "correction", "correction_probability", "correction_text", "attended_entity",
+                                 "attended_share", "labels", "tokens", "unknown_words", "warnings", "model",
+                                 "timing_ms", "backend", "precision", "algorithm", "isa", "recurrent",
+                                 "reminder_kernel"};
   if (batch) expected.insert({"line", "truncated"});
   EXPECT_EQ(keys, expected);
   double psum = 0;
@@ -67,13 +72,22 @@ std::vector<float> check_schema(const json& j, bool batch) {
   EXPECT_NEAR(std::accumulate(att.begin(), att.end(), 0.0), 1.0, 1e-4);
   for (int c = 0; c < 14; ++c) EXPECT_EQ(att[c], 0.f) << "the fixture's border ring of 1 is suppressed";
   EXPECT_EQ(j["focus"].size(), 5u);
+  const int width = j["frame_size"]["width"], height = j["frame_size"]["height"];
   for (const json& f : j["focus"]) {
     const int row = f["row"], col = f["col"];
-    EXPECT_EQ(f["box"], json({col * 32, row * 32, col * 32 + 32, row * 32 + 32}));
+    EXPECT_EQ(f["box_448"], json({col * 32, row * 32, col * 32 + 32, row * 32 + 32}));
+    const std::array<int, 4> b = h2rat::region_box(row, col, width, height);
+    EXPECT_EQ(f["box"], json({b[0], b[1], b[2], b[3]})) << "boxes are in the input frame's pixels";
     EXPECT_FLOAT_EQ(f["weight"].get<float>(), att[row * 14 + col]);
   }
   EXPECT_EQ(j["focus"][0]["weight"].get<float>(), *std::max_element(att.begin(), att.end()));
-  EXPECT_TRUE(j["correction"].is_null()) << "a plain image has no entity labels";
+  if (!labelled) {
+    EXPECT_TRUE(j["correction"].is_null()) << "a plain image has no entity labels";
+    EXPECT_TRUE(j["labels"].is_null());
+  }
+  EXPECT_TRUE(contains(j["model"]["path"], ".safetensors")) << j["model"];
+  EXPECT_EQ(j["model"]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_TRUE(j["warnings"].is_array());
   EXPECT_GT(j["timing_ms"]["assess"].get<double>(), 0.0);
   return att;
 }
@@ -92,7 +106,7 @@ TEST_F(InferAnswers, ImageJsonOverlayAndBatchAgree) {
   ASSERT_FALSE(picture.empty()) << "no overlay PNG";
   const cv::Mat frame = cv::imread(kImage);
   EXPECT_EQ(picture.cols, frame.cols);
-  EXPECT_GT(picture.rows, frame.rows);  // the frame plus the caption strip
+  EXPECT_GT(picture.rows, frame.rows);  // the frame plus the margin below it
 
   // --batch: the same request answers bit for bit the same; the frame is encoded once for all requests.
   const std::string long_reminder = [] {
@@ -125,6 +139,8 @@ TEST_F(InferAnswers, ImageJsonOverlayAndBatchAgree) {
   EXPECT_EQ(lines[2]["line"], 4);
   EXPECT_EQ(lines[2]["tokens"], json({"put", "it", "on", "the", "plate"}));  // NUL separates words
   EXPECT_EQ(lines[3]["unknown_words"], json({"zorp", "blick"}));
+  EXPECT_EQ(lines[3]["warnings"][0], "no word of the reminder is in the model's vocabulary; the answer rests on the "
+                                     "frame alone");
   EXPECT_EQ(lines[4]["exit_code"], 2);
   EXPECT_TRUE(contains(lines[4]["error"], "no words"));
   EXPECT_EQ(lines[5]["exit_code"], 3);
@@ -132,6 +148,164 @@ TEST_F(InferAnswers, ImageJsonOverlayAndBatchAgree) {
   EXPECT_EQ(lines[6]["exit_code"], 2);
   EXPECT_EQ(lines[7]["exit_code"], 2);
   for (int i = 0; i < 4; ++i) check_schema(lines[i], true);
+}
+
+// Reads the answers of a --batch run, one JSON object a line.
+std::vector<json> json_lines(const std::string& out) {
+  std::vector<json> lines;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) lines.push_back(json::parse(line));
+  return lines;
+}
+
+bool has_warning(const json& j, const std::string& part) {
+  for (const json& w : j["warnings"])
+    if (contains(w.get<std::string>(), part)) return true;
+  return false;
+}
+
+// One box convention on a 1280x720 frame: the text, the JSON and the overlay give the focus box in the same
+// input-frame pixels; the overlay is the frame at the same coordinates (a margin below it); boxes and polygons
+// as labels name the attended thing and a correction; a name the model does not know is reported.
+TEST_F(InferAnswers, TextJsonAndOverlayAgreeOnTheFocusBoxOfA1280x720Frame) {
+  cv::Mat frame;
+  cv::resize(cv::imread(kImage), frame, cv::Size(1280, 720), 0, 0, cv::INTER_CUBIC);
+  const std::string image = dir_->file("hd.png"), overlay = dir_->file("hd-overlay.png"), labels = dir_->file("hd-labels.json");
+  ASSERT_TRUE(cv::imwrite(image, frame));
+  write_file(labels, json::array({{{"name", "table"}, {"box", {0, 400, 1280, 720}}, {"support", true}},
+                                  {{"name", "cup"}, {"box", {420, 180, 860, 470}}},
+                                  {{"name", "gripper"}, {"polygon", {{600, 0}, {720, 0}, {720, 190}, {600, 190}}}},
+                                  {{"name", "water_cup"}, {"box", {0, 0, 200, 200}}}})
+                         .dump());
+  const std::string args = "--image " + quote(image) + " --reminder " + quote("the zorp cup is too high") +
+                           " --labels " + quote(labels) + " --model " + quote(model());
+  RunResult r = infer(args + " --json --overlay " + quote(overlay));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  check_schema(j, false, true);
+  EXPECT_EQ(j["frame_size"], json({{"width", 1280}, {"height", 720}}));
+  const std::set<std::string> legend{"table", "cup", "gripper"};
+  ASSERT_TRUE(j["attended_entity"].is_string()) << j.dump();
+  EXPECT_TRUE(legend.count(j["attended_entity"].get<std::string>())) << j["attended_entity"];
+  EXPECT_TRUE(j["correction"].is_string()) << "labels given: a correction is recommended";
+  EXPECT_GT(j["correction_probability"].get<double>(), 0.0);
+  EXPECT_EQ(j["labels"]["unknown_names"], json({"water_cup"}));
+  EXPECT_EQ(j["labels"]["source"], labels);
+  EXPECT_TRUE(has_warning(j, "does not know 'water_cup'")) << j["warnings"];
+  EXPECT_TRUE(has_warning(j, "the word 'zorp'")) << j["warnings"];
+  EXPECT_TRUE(contains(r.err, "warning: the model's correction table does not know 'water_cup'")) << r.err;
+  EXPECT_TRUE(contains(r.err, "warning: the model does not know the word 'zorp'")) << r.err;
+  const json box = j["focus"][0]["box"];
+  const int x0 = box[0], y0 = box[1], x1 = box[2], y1 = box[3];
+
+  // The text answer: the same box, the correction with what it is about, the model that answered.
+  r = infer(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  char expected[128];
+  std::snprintf(expected, sizeof(expected), "box x %d..%d y %d..%d px of the 1280x720 frame", x0, x1, y0, y1);
+  EXPECT_TRUE(contains(r.out, expected)) << expected << "\n" << r.out;
+  EXPECT_TRUE(contains(r.out, "correction: " + j["correction"].get<std::string>() + " (p = ")) << r.out;
+  EXPECT_TRUE(contains(r.out, "about the " + j["attended_entity"].get<std::string>() + " (the attended thing: ")) << r.out;
+  EXPECT_TRUE(contains(r.out, "model: " + model() + " (SHA-256 " + j["model"]["sha256"].get<std::string>().substr(0, 12)))
+      << r.out;
+  EXPECT_TRUE(contains(r.out, "zorp?")) << r.out;
+
+  // The overlay: the frame at the same pixel coordinates with a margin below; drawing the JSON box on it
+  // changes nothing (it is drawn there already), the line just outside it is the black contrast line.
+  const cv::Mat picture = cv::imread(overlay);
+  ASSERT_EQ(picture.cols, 1280);
+  ASSERT_GT(picture.rows, 720);
+  cv::Mat drawn = picture.clone();
+  cv::rectangle(drawn, cv::Point(x0, y0), cv::Point(x1 - 1, y1 - 1), cv::Scalar(60, 255, 60), 1);
+  cv::Mat diff;
+  cv::absdiff(drawn, picture, diff);
+  EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << "the JSON box " << box << " is not where the overlay draws it";
+  for (int x = x0; x < x1; ++x) {
+    if (y0 > 0) {
+      EXPECT_EQ(picture.at<cv::Vec3b>(y0 - 1, x), cv::Vec3b(0, 0, 0)) << x;
+    }
+    EXPECT_EQ(picture.at<cv::Vec3b>(y1, x), cv::Vec3b(0, 0, 0)) << x;
+  }
+  // The border ring has no attention, so its pixels are the frame's own: nothing shifted the picture.
+  cv::Mat corner_diff;
+  cv::absdiff(picture(cv::Rect(0, 0, 40, 20)), frame(cv::Rect(0, 0, 40, 20)), corner_diff);
+  EXPECT_EQ(cv::countNonZero(corner_diff.reshape(1)), 0) << "the overlay is not the frame at its own coordinates";
+}
+
+// Both label formats, as files and inline in --batch lines, and the simulator's id-image form.
+TEST_F(InferAnswers, LabelsAsAnIdImageOrAsShapesNameAnEntityOfTheirLegend) {
+  // An id image with its legend (the form `h2rat_sim render --labels` writes): cup left, plate right, the table
+  // along the bottom, a spoon the model does not know in the top-left corner.
+  cv::Mat ids(448, 448, CV_16UC1, cv::Scalar(3));
+  ids(cv::Rect(224, 0, 224, 448)).setTo(7);
+  ids(cv::Rect(0, 384, 448, 64)).setTo(9);
+  ids(cv::Rect(0, 0, 64, 64)).setTo(11);
+  ASSERT_TRUE(cv::imwrite(dir_->file("ids.png"), ids));
+  const std::string labels = dir_->file("labels.json");
+  write_file(labels, json({{"id_image", "ids.png"},
+                           {"legend", {{{"id", 3}, {"name", "cup"}}, {{"id", 7}, {"name", "plate"}},
+                                       {{"id", 9}, {"name", "table"}, {"support", true}}, {{"id", 11}, {"name", "spoon"}}}}})
+                         .dump());
+  RunResult r = infer("--image " + quote(kImage) + " --reminder " + quote(kReminder) + " --labels " + quote(labels) +
+                      " --json --model " + quote(model()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json single = json::parse(r.out);
+  check_schema(single, false, true);
+  const std::set<std::string> legend{"cup", "plate", "table"};
+  ASSERT_TRUE(single["attended_entity"].is_string()) << single.dump();
+  EXPECT_TRUE(legend.count(single["attended_entity"].get<std::string>())) << single["attended_entity"];
+  EXPECT_TRUE(single["correction"].is_string());
+  EXPECT_EQ(single["labels"]["labelled_regions"], 192) << "all but the spoon's four regions";
+  EXPECT_EQ(single["labels"]["unknown_names"], json({"spoon"}));
+
+  // --batch: the id image by file, shapes inline, no labels, a broken label file: one encoding for all.
+  std::ostringstream requests;
+  requests << json({{"image", kImage}, {"reminder", kReminder}, {"labels", labels}}).dump() << "\n"
+           << json({{"image", kImage}, {"reminder", kReminder},
+                    {"labels", {{{"name", "bowl"}, {"box", {0, 0, 448, 448}}}}}}).dump() << "\n"
+           << json({{"image", kImage}, {"reminder", kReminder}}).dump() << "\n"
+           << json({{"image", kImage}, {"reminder", kReminder}, {"labels", {{{"name", "bowl"}}}}}).dump() << "\n"
+           << json({{"image", kImage}, {"reminder", kReminder}, {"labels", dir_->file("none.json")}}).dump() << "\n";
+  write_file(dir_->file("label-requests.jsonl"), requests.str());
+  r = infer("--batch --model " + quote(model()), dir_->file("label-requests.jsonl"));
+  EXPECT_EQ(r.code, 3) << r.err;
+  const std::vector<json> lines = json_lines(r.out);
+  ASSERT_EQ(lines.size(), 5u) << r.out;
+  EXPECT_EQ(lines[0]["attended_entity"], single["attended_entity"]);
+  EXPECT_EQ(lines[0]["correction"], single["correction"]);
+  EXPECT_EQ(lines[0]["attention"], single["attention"]);
+  EXPECT_EQ(lines[1]["attended_entity"], "bowl") << "every region is the bowl's";
+  EXPECT_EQ(lines[1]["labels"]["source"], "inline");
+  EXPECT_TRUE(lines[1]["correction"].is_string());
+  EXPECT_TRUE(lines[2]["correction"].is_null()) << "a line without labels does not inherit the previous line's";
+  EXPECT_EQ(lines[3]["exit_code"], 3);
+  EXPECT_TRUE(contains(lines[3]["error"], "has neither \"box\" nor \"polygon\"")) << lines[3];
+  EXPECT_EQ(lines[4]["exit_code"], 3);
+  EXPECT_TRUE(contains(lines[4]["error"], "does not exist")) << lines[4];
+  EXPECT_EQ(lines[1]["timing_ms"]["encode"].get<double>(), 0.0) << "the frame was encoded again";
+}
+
+// Frames an answer cannot be trusted on are answered with a warning, on stderr and in "warnings".
+TEST_F(InferAnswers, TinyAndOneColourFramesAreAnsweredWithAWarning) {
+  cv::Mat tiny(8, 8, CV_8UC3);
+  cv::randu(tiny, 0, 255);
+  ASSERT_TRUE(cv::imwrite(dir_->file("tiny.png"), tiny));
+  ASSERT_TRUE(cv::imwrite(dir_->file("grey.png"), cv::Mat(448, 448, CV_8UC3, cv::Scalar(128, 128, 128))));
+  RunResult r = infer("--image " + quote(dir_->file("tiny.png")) + " --reminder " + quote(kReminder) +
+                      " --json --model " + quote(model()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.err, "warning: the frame is 8x8 pixels, far smaller than the 448x448 the trunk sees")) << r.err;
+  json j = json::parse(r.out);
+  EXPECT_TRUE(has_warning(j, "the frame is 8x8 pixels")) << j["warnings"];
+  EXPECT_FALSE(has_warning(j, "one colour")) << j["warnings"];
+  const std::array<int, 4> b = h2rat::region_box(j["focus"][0]["row"], j["focus"][0]["col"], 8, 8);
+  EXPECT_EQ(j["focus"][0]["box"], json({b[0], b[1], b[2], b[3]}));
+  write_file(dir_->file("grey.jsonl"), json({{"image", dir_->file("grey.png")}, {"reminder", kReminder}}).dump() + "\n");
+  r = infer("--batch --model " + quote(model()), dir_->file("grey.jsonl"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = json::parse(r.out);
+  EXPECT_TRUE(has_warning(j, "100 % of the frame is one colour")) << j["warnings"];
+  EXPECT_FALSE(has_warning(j, "far smaller")) << j["warnings"];
 }
 
 TEST_F(InferAnswers, VideoTextAnswerWithLongInvalidUtf8Reminder) {
@@ -156,6 +330,7 @@ TEST_F(InferAnswers, VideoTextAnswerWithLongInvalidUtf8Reminder) {
   EXPECT_TRUE(contains(r.out, "(p = ")) << r.out;
   EXPECT_TRUE(contains(r.out, "attention: region row ")) << r.out;
   EXPECT_TRUE(contains(r.out, "px of the 448x448 frame")) << r.out;
+  EXPECT_TRUE(contains(r.out, "correction: none (no entity labels: give --labels FILE")) << r.out;
   EXPECT_TRUE(contains(r.out, "tokens: the gripper is too high the gripper")) << r.out;
   EXPECT_TRUE(contains(r.out, "timing: encode ")) << r.out;
 }

@@ -98,6 +98,37 @@ TEST_F(InferErrors, TrunkProblemsExit5) {
   expect(args + " --trunk " + quote(dir_.file("absent.onnx")), 5, "trunk");
 }
 
+TEST_F(InferErrors, AMistypedOptionIsNamedWithTheNearestKnownOne) {
+  expect("--imgae out/frame.png --reminder hi", 2, "h2rat_infer: unknown option --imgae (did you mean --image?)");
+  expect("--image " + quote(kImage) + " --reminder hi --overlya o.png", 2, "unknown option --overlya (did you mean --overlay?)");
+  expect("--image " + quote(kImage) + " --reminder hi --label l.json", 2, "(did you mean --labels?)");
+  expect("--image " + quote(kImage) + " --reminder hi --qqqqqqqq", 2, "unknown option --qqqqqqqq (see --help)");
+}
+
+TEST_F(InferErrors, ADirectoryIsReportedAsADirectory) {
+  expect("--image " + quote(dir_.file("")) + " --reminder hi" + model_arg(), 3, "it is a directory, not a file");
+  expect("--image " + quote(kImage) + " --reminder hi --labels " + quote(dir_.file("")) + model_arg(), 3,
+         "is a directory, not a file");
+}
+
+TEST_F(InferErrors, BadLabelFilesExit3NamingWhatIsWrong) {
+  const std::string image = "--image " + quote(kImage) + " --reminder hi" + model_arg() + " --labels ";
+  expect(image + quote(dir_.file("missing.json")), 3, "does not exist");
+  write_file(dir_.file("garbage.json"), "{not json");
+  expect(image + quote(dir_.file("garbage.json")), 3, "not JSON");
+  write_file(dir_.file("object.json"), "{\"boxes\": 3}");
+  expect(image + quote(dir_.file("object.json")), 3, "expected a list of named boxes or polygons");
+  write_file(dir_.file("box.json"), "[{\"name\": \"cup\", \"box\": [10, 10, 5, 20]}]");
+  expect(image + quote(dir_.file("box.json")), 3, "the box needs x1 > x0 and y1 > y0");
+  write_file(dir_.file("ids.json"), "{\"id_image\": \"nowhere.png\", \"legend\": []}");
+  expect(image + quote(dir_.file("ids.json")), 3, "nowhere.png does not exist");
+  write_file(dir_.file("nolegend.json"), "{\"id_image\": \"x.png\"}");
+  expect(image + quote(dir_.file("nolegend.json")), 3, "needs its \"legend\"");
+  cv::imwrite(dir_.file("colour-ids.png"), cv::Mat(8, 8, CV_8UC3, cv::Scalar(1, 2, 3)));
+  write_file(dir_.file("colour.json"), "{\"id_image\": \"colour-ids.png\", \"legend\": []}");
+  expect(image + quote(dir_.file("colour.json")), 3, "must be one channel of 8 or 16 bits");
+}
+
 TEST_F(InferErrors, HelpAndVersion) {
   RunResult r = infer("--help");
   EXPECT_EQ(r.code, 0);
@@ -106,10 +137,19 @@ TEST_F(InferErrors, HelpAndVersion) {
                            "--trunk", "--threads", "--border", "--backend", "--precision", "--algorithm",
                            "--allow-trunk-mismatch"})
     EXPECT_TRUE(contains(r.out, flag)) << flag;
-  r = infer("--version");
+  EXPECT_TRUE(contains(r.out, "--labels")) << r.out;
+  // Defaults and examples.
+  EXPECT_TRUE(contains(r.out, "--backend TEXT:{auto,opencv,onednn}=auto")) << "defaults are shown\n" << r.out;
+  EXPECT_TRUE(contains(r.out, "--threads INT:NONNEGATIVE=0")) << r.out;
+  EXPECT_TRUE(contains(r.out, "Examples:\n  h2rat_infer --image out/frame.png --reminder")) << r.out;
+  r = infer("--version" + model_arg());
   EXPECT_EQ(r.code, 0);
   EXPECT_TRUE(contains(r.out, "h2rat_infer 0.")) << r.out;
   EXPECT_TRUE(contains(r.out, "fp32 convolution: ")) << r.out;  // which convolution the trunk runs here
+  EXPECT_TRUE(contains(r.out, "(commit ")) << r.out;
+  EXPECT_TRUE(contains(r.out, "trunk backends: opencv")) << r.out;
+  EXPECT_TRUE(contains(r.out, "model: " + kOtherTrunkModel + " (SHA-256 ")) << r.out;
+  EXPECT_TRUE(contains(r.out, "trunk: ")) << r.out;
 }
 
 }  // namespace

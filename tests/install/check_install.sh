@@ -18,7 +18,7 @@ for component in Runtime Development; do
   cmake --install "$build" --prefix "$prefix" --component $component >> "$tmp/install.log" ||
     { cat "$tmp/install.log"; exit 1; }
 done
-for f in include/h2rat/h2rat.h include/h2rat/vision.h include/h2rat/monitor.h include/h2rat/status.h \
+for f in include/h2rat/h2rat.h include/h2rat/vision.h include/h2rat/monitor.h include/h2rat/status.h include/h2rat/labels.h \
          share/h2rat/third_party_weights/get-vgg16-trunk.sh share/h2rat/third_party_weights/README.md \
          share/h2rat/third_party_weights/vgg16-trunk.sha256 share/h2rat/tools/trunk/export_vgg16_onnx.py \
          bin/h2rat_infer; do

@@ -36,13 +36,6 @@ int attended(const std::array<T, kRegions>& attention, const RegionLabels& label
   return best;
 }
 
-// Supports and surroundings: what the tracked things stand on or in front of.
-bool tracked(size_t c) {
-  const std::string& n = entity_classes()[c];
-  return n != "table" && n != "counter" && n != "conveyor" && n != "bench" && n != "room" && n != "chair" &&
-         n != "machine" && n != "parts_rack";
-}
-
 }  // namespace
 
 const std::vector<std::string>& entity_classes() {
@@ -57,6 +50,13 @@ const std::vector<std::string>& entity_classes() {
       "room",
   };
   return classes;
+}
+
+bool is_support_class(int c) {
+  if (c < 0 || c >= static_cast<int>(entity_classes().size())) return false;
+  const std::string& n = entity_classes()[static_cast<size_t>(c)];
+  return n == "table" || n == "counter" || n == "conveyor" || n == "bench" || n == "room" || n == "chair" ||
+         n == "machine" || n == "parts_rack";
 }
 
 int entity_class_index(const std::string& name) {
@@ -116,7 +116,7 @@ RegionLabels label_regions(const cv::Mat& ids, const std::vector<int>& class_of_
     int best = -1;
     double best_share = 0;
     for (size_t c = 0; c < n; ++c) {
-      if (!tracked(c) || k[c] < kTrackedShare * rh * rw) continue;
+      if (is_support_class(static_cast<int>(c)) || k[c] < kTrackedShare * rh * rw) continue;
       const double share = static_cast<double>(k[c]) / static_cast<double>(total[c]);
       if (best < 0 || share > best_share) best = static_cast<int>(c), best_share = share;
     }
@@ -126,6 +126,33 @@ RegionLabels label_regions(const cv::Mat& ids, const std::vector<int>& class_of_
     labels[static_cast<size_t>(r)] = static_cast<std::int16_t>(best);
   }
   return labels;
+}
+
+cv::Mat class_id_image(const cv::Mat& ids, const std::vector<int>& class_of_id) {
+  if (ids.type() != CV_16UC1) throw std::invalid_argument("class_id_image: the id buffer must be CV_16UC1");
+  cv::Mat out(ids.size(), CV_16UC1);
+  for (int y = 0; y < ids.rows; ++y) {
+    const std::uint16_t* in = ids.ptr<std::uint16_t>(y);
+    std::uint16_t* o = out.ptr<std::uint16_t>(y);
+    for (int x = 0; x < ids.cols; ++x) {
+      const int c = in[x] < class_of_id.size() ? class_of_id[in[x]] : -1;
+      o[x] = static_cast<std::uint16_t>(c + 1);
+    }
+  }
+  return out;
+}
+
+std::vector<std::pair<int, std::string>> class_legend(const cv::Mat& class_ids) {
+  std::vector<bool> drawn(entity_classes().size() + 1, false);
+  for (int y = 0; y < class_ids.rows; ++y) {
+    const std::uint16_t* row = class_ids.ptr<std::uint16_t>(y);
+    for (int x = 0; x < class_ids.cols; ++x)
+      if (row[x] < drawn.size()) drawn[row[x]] = true;
+  }
+  std::vector<std::pair<int, std::string>> legend;
+  for (size_t id = 1; id < drawn.size(); ++id)
+    if (drawn[id]) legend.emplace_back(static_cast<int>(id), entity_classes()[id - 1]);
+  return legend;
 }
 
 int attended_class(const std::array<double, kRegions>& attention, const RegionLabels& labels) {

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -27,6 +28,10 @@ const std::vector<std::string>& entity_classes();
 // Index of a class name, or -1.
 int entity_class_index(const std::string& name);
 
+// Supports and surroundings (table, counter, conveyor, bench, room, chair, machine, parts_rack): they label
+// only the regions no tracked thing fills (label_regions). False for an index out of range.
+bool is_support_class(int c);
+
 // The class of one world entity (by its name and kind), -1 for the background.
 int entity_class_of(const Entity& entity);
 // Class per entity id of the world (index = id; 0 = background = -1).
@@ -39,6 +44,12 @@ std::vector<int> entity_class_table(const World& world);
 // bench, conveyor, counter, chair, machine, rack, walls) label, by pixel count, only the regions no tracked
 // thing fills. -1 where no pixel is drawn; ties: the smaller class index.
 RegionLabels label_regions(const cv::Mat& ids, const std::vector<int>& class_of_id);
+
+// What `h2rat_infer --labels` reads (docs/dataset-format.md, "Entity labels"): the id buffer recoded as
+// classes (pixel = class index + 1, 0 = nothing; CV_16UC1) and its legend, one entry per class drawn:
+// [{"id": class index + 1, "name": class, "support": is_support_class}].
+cv::Mat class_id_image(const cv::Mat& ids, const std::vector<int>& class_of_id);
+std::vector<std::pair<int, std::string>> class_legend(const cv::Mat& class_ids);
 
 // The class with the most attention mass over the regions it labels (ties: the smaller index), -1 when no
 // region is labelled. The engine's rule (docs/model-format.md), for truth attention and stand-ins.
