@@ -16,7 +16,7 @@ int run_cases(bool json) {
   for (const cases::CaseInfo& c : cases::all_cases()) {
     const std::string correction = avoid::correction_names()[static_cast<size_t>(avoid::oracle_correction(c.id))];
     const char* scene = scene::scenario_name(c.scenario);
-    const char* type = cases::type_name(c.type);
+    const char* type = h2rat::type_name(c.type);
     if (json)
       list.push_back({{"case", c.id}, {"scenario", scene}, {"type", type}, {"robot_does", c.robot_does},
                       {"human_looks_at", c.human_looks_at}, {"correction", correction}});

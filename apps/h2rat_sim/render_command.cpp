@@ -12,7 +12,7 @@
 #include "sim/avoid/entities.h"
 #include "sim/avoid/label_file.h"
 #include "sim/cases/sample.h"
-#include "sim/scene/scene_view.h"
+#include "sim/cases/nominal.h"
 
 namespace {
 
@@ -50,8 +50,8 @@ int run_render(const RenderArgs& a) {
       return 1;
     }
     if (!a.labels.empty()) {
-      // The case's world is the scene's (same construction order), so its entity ids name the id buffer's.
-      const scene::SceneWorld world = scene::make_scene_world(info->scenario, static_cast<std::uint32_t>(a.seed));
+      // A fresh world of the case's task: its entities and their ids are those of the world rendered.
+      const scene::SceneWorld world = cases::make_task_world(info->scenario, static_cast<std::uint32_t>(a.seed));
       const std::string error = avoid::write_labels(a.labels, s.ids, avoid::entity_class_table(*world.world));
       if (!error.empty()) {
         std::cerr << "h2rat_sim render: " << error << "\n";

@@ -15,7 +15,7 @@
 #include "sim/avoid/episode.h"
 #include "sim/avoid/label_file.h"
 #include "sim/cases/sample.h"
-#include "sim/scene/scene_view.h"
+#include "sim/cases/nominal.h"
 
 namespace {
 
@@ -56,7 +56,7 @@ TEST(LabelFile, ReadByTheEngineGivesTheSimulatorsRegionLabels) {
     SCOPED_TRACE(id);
     const cases::CaseInfo& info = cases::find_case(id);
     const cases::Sample s = cases::make_sample(info, seed, renderer);
-    const scene::SceneWorld world = scene::make_scene_world(info.scenario, seed);
+    const scene::SceneWorld world = cases::make_task_world(info.scenario, seed);
     const std::vector<int> table = avoid::entity_class_table(*world.world);
     const avoid::RegionLabels sim = avoid::label_regions(s.ids, table);
     const h2rat::EncodedFrame frame = engine_labels(model, s, table, dir);
@@ -67,7 +67,8 @@ TEST(LabelFile, ReadByTheEngineGivesTheSimulatorsRegionLabels) {
     }
     EXPECT_GT(labelled, 150) << "a scene fills the frame";
     if (id == "K-P1") {
-      // The scene's entity table names the case world's ids: failure avoidance's own labels agree.
+      // A fresh task world's entity table names the ids of the world run to the moment: failure avoidance's
+      // own labels (from the episode's world) agree.
       avoid::Episode episode(info, seed);
       const avoid::Moment& m = episode.moment(&renderer);
       for (int r = 0; r < h2rat::kNumRegions; ++r) EXPECT_EQ(m.labels[static_cast<size_t>(r)], sim[static_cast<size_t>(r)]) << r;
