@@ -22,8 +22,19 @@ function(h2rat_add_gtest)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
-  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
+  # gtest_discover_tests (CMake 3.25) cannot pass a list as one property value ("LABELS sim slow" sets
+  # LABELS=sim and loses TIMEOUT), so it gets the first label and a file that ctest reads after the
+  # discovered tests (TEST_INCLUDE_FILES) gives them all.
+  list(GET T_LABELS 0 _first_label)
+  gtest_discover_tests(${T_NAME} PROPERTIES LABELS ${_first_label} TIMEOUT ${T_TIMEOUT}
                        DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
+  list(LENGTH T_LABELS _label_count)
+  if(_label_count GREATER 1)
+    set(_labels_file ${CMAKE_CURRENT_BINARY_DIR}/${T_NAME}_labels.cmake)
+    file(WRITE ${_labels_file} "if(${T_NAME}_TESTS)\n"
+         "  set_tests_properties(\${${T_NAME}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\nendif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${_labels_file})
+  endif()
 endfunction()
 
 file(GLOB _h2rat_test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)

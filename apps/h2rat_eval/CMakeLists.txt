@@ -9,7 +9,7 @@ h2rat_target_defaults(h2rat_eval_metrics)
 
 add_executable(h2rat_eval ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 # progress.h, encoder_cli.h and dataset.h: apps/common (h2rat_app_common).
-target_link_libraries(h2rat_eval PRIVATE h2rat_eval_metrics h2rat_encoder_cli h2rat_cli_support h2rat_dataset h2rat CLI11::CLI11
+target_link_libraries(h2rat_eval PRIVATE h2rat_eval_metrics h2rat_app_common h2rat CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 # Where tools/train/make_pairs.py is found when a dataset has no pairs.tsv yet ($H2RAT_TOOLS overrides).
 target_compile_definitions(h2rat_eval PRIVATE H2RAT_TOOLS_DIR="${H2RAT_SOURCE_DIR}/tools")

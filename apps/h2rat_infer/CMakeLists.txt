@@ -7,7 +7,7 @@ set(_support model_search.cpp report.cpp overlay.cpp frame_checks.cpp labels_inp
 list(TRANSFORM _support PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 add_library(h2rat_infer_support STATIC ${_support})
 target_include_directories(h2rat_infer_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(h2rat_infer_support PUBLIC h2rat nlohmann_json::nlohmann_json PRIVATE h2rat_cli_support)
+target_link_libraries(h2rat_infer_support PUBLIC h2rat nlohmann_json::nlohmann_json PRIVATE h2rat_app_common)
 # Where the default model is searched (model_search.cpp): the source tree, then the install prefix.
 target_compile_definitions(h2rat_infer_support PRIVATE H2RAT_SOURCE_DIR="${H2RAT_SOURCE_DIR}"
                                                        H2RAT_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/h2rat")
@@ -16,7 +16,7 @@ h2rat_target_defaults(h2rat_infer_support)
 file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM _sources ${_support})
 add_executable(h2rat_infer ${_sources})
-target_link_libraries(h2rat_infer PRIVATE h2rat_infer_support h2rat_encoder_cli h2rat_cli_support h2rat CLI11::CLI11
+target_link_libraries(h2rat_infer PRIVATE h2rat_infer_support h2rat_app_common h2rat CLI11::CLI11
                                           nlohmann_json::nlohmann_json)
 # commit.h: the commit --version names, rewritten at each build only when it changed.
 add_custom_target(h2rat_infer_commit

@@ -175,19 +175,14 @@ int open_encoder(const Options& o, std::unique_ptr<h2rat::FrameEncoder>& encoder
   return s ? kExitOk : fail("cannot open the trunk", s);
 }
 
-// Tries the reminder on an all-zero frame (the head only, microseconds) so a reminder with no words is
-// refused before the trunk is opened and the frame encoded (seconds).
-int check_reminder(Engine& e, const std::string& reminder, int border) {
-  h2rat::EncodedFrame blank(e.model);
-  std::fill(e.features.begin(), e.features.end(), 0.f);
-  h2rat::Status s = e.workspace->encode(e.features.data(), e.features.size(), blank);
-  h2rat::Assessment a;
-  h2rat::AssessOptions ao;
-  ao.border = border;
-  if (s) s = e.workspace->assess(blank, reminder, a, ao);
-  if (s) return kExitOk;
-  std::fprintf(stderr, "h2rat_infer: %s\n", s.message());
-  return exit_code_for(s);
+// A reminder with no words is refused before the trunk is opened and the frame encoded (seconds): the
+// tokenizer says so without the network.
+int check_reminder(const Engine& e, const std::string& reminder) {
+  h2rat::TokenizedReminder tokens;
+  e.model->tokenize(reminder, tokens);
+  if (tokens.count > 0) return kExitOk;
+  std::fprintf(stderr, "h2rat_infer: assess: the reminder has no words\n");
+  return kExitUsage;
 }
 
 int open_trunk(const Options& o, Engine& e) {
@@ -275,19 +270,7 @@ h2rat::Assessment mean_assessment(const std::vector<h2rat::Assessment>& all, int
   for (int i = 1; i < h2rat::kNumTypes; ++i)
     if (m.probabilities[i] > m.probabilities[best]) best = i;
   m.type = static_cast<h2rat::AbnormalType>(best);
-  std::vector<int> order(h2rat::kNumRegions);
-  for (int r = 0; r < h2rat::kNumRegions; ++r) order[r] = r;
-  std::partial_sort(order.begin(), order.begin() + h2rat::kMaxFocus, order.end(),
-                    [&](int a, int b) { return m.attention[a] > m.attention[b] || (m.attention[a] == m.attention[b] && a < b); });
-  m.focus_count = h2rat::kMaxFocus;
-  for (int i = 0; i < h2rat::kMaxFocus; ++i) {
-    const int r = order[i], row = r / h2rat::kGridSize, col = r % h2rat::kGridSize;
-    m.focus[i].row = row;
-    m.focus[i].col = col;
-    m.focus[i].weight = m.attention[r];
-    m.focus[i].box = {col * h2rat::kRegionPixels, row * h2rat::kRegionPixels, (col + 1) * h2rat::kRegionPixels,
-                      (row + 1) * h2rat::kRegionPixels};
-  }
+  m.focus_count = h2rat::focus_regions(m.attention, m.focus);
   return m;
 }
 
@@ -348,7 +331,7 @@ int run_single(const Options& o) {
     if (h2rat::Status s = read_labels(o.labels, labels); !s) return fail("cannot use the labels", s);
   Engine e;
   if (int rc = load_model(o, e); rc != kExitOk) return rc;
-  if (int rc = check_reminder(e, o.reminder, o.border); rc != kExitOk) return rc;
+  if (int rc = check_reminder(e, o.reminder); rc != kExitOk) return rc;
   if (int rc = open_trunk(o, e); rc != kExitOk) return rc;
   if (!o.dump_features.empty())
     if (int rc = dump_features(o, images[centre], *e.encoder); rc != kExitOk) return rc;
@@ -511,7 +494,7 @@ int print_version(const Options& o) {
                 m->sha256().c_str(), m->trunk_sha256().c_str(), h2rat::recurrent_name(m->recurrent()));
   }
   std::string trunk;
-  if (h2rat::Status s = h2rat::find_trunk_file(o.encoder.trunk, trunk); !s) std::printf("trunk: %s\n", s.message());
+  if (h2rat::Status s = h2rat::find_trunk(o.encoder.trunk, trunk); !s) std::printf("trunk: %s\n", s.message());
   else std::printf("trunk: %s\n", trunk.c_str());
   return kExitOk;
 }

@@ -84,6 +84,10 @@ std::array<int, 4> frame_box(const h2rat::FocusRegion& f, const AnswerContext& c
 std::vector<std::string> reminder_warnings(const h2rat::Assessment& a) {
   std::vector<std::string> w;
   if (a.truncated) w.push_back(format("the reminder was cut to its first %.0f words", a.token_count));
+  if (a.dropped_bytes > 0)
+    w.push_back("the reminder has " + std::to_string(a.dropped_bytes) +
+                (a.dropped_bytes == 1 ? " byte that is" : " bytes that are") +
+                " not valid UTF-8 (read as spaces between words)");
   if (a.token_count > 0 && a.unknown_count == a.token_count) {
     w.push_back("no word of the reminder is in the model's vocabulary; the answer rests on the frame alone");
   } else if (a.unknown_count > 0) {
@@ -135,6 +139,7 @@ json assessment_json(const h2rat::Model& model, const h2rat::Assessment& a, cons
   }
   j["tokens"] = tokens;
   j["unknown_words"] = unknown;
+  j["dropped_bytes"] = a.dropped_bytes;
   j["warnings"] = c.warnings;
   j["model"] = {{"path", c.model_path}, {"sha256", c.model_sha256}};
   j["timing_ms"] = {{"encode", c.timings.encode_ms}, {"assess", c.timings.assess_ms}};

@@ -53,7 +53,8 @@ AnswerContext answer_context(const std::string& model_path, const h2rat::Model& 
 
 // {"type", "probabilities", "attention"[196], "attention_layer1"[196], "frame_size": {"width", "height"},
 //  "focus": [{"row", "col", "weight", "box" (input frame px), "box_448"}], "correction", "correction_probability",
-//  "correction_text", "attended_entity", "attended_share", "labels", "tokens", "unknown_words", "warnings",
+//  "correction_text", "attended_entity", "attended_share", "labels", "tokens", "unknown_words", "dropped_bytes",
+//  "warnings",
 //  "model": {"path", "sha256"}, "timing_ms", "backend", "precision", "isa"} (the README's schema).
 nlohmann::json assessment_json(const h2rat::Model& model, const h2rat::Assessment& a, const AnswerContext& c);
 

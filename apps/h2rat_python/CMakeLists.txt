@@ -10,7 +10,7 @@ endif()
 pybind11_add_module(h2rat_python MODULE NO_EXTRAS ${CMAKE_CURRENT_SOURCE_DIR}/module.cpp)
 set_target_properties(h2rat_python PROPERTIES OUTPUT_NAME h2rat CXX_VISIBILITY_PRESET hidden
                                               VISIBILITY_INLINES_HIDDEN ON)
-target_link_libraries(h2rat_python PRIVATE h2rat h2rat_infer_support h2rat_encoder_cli nlohmann_json::nlohmann_json)
+target_link_libraries(h2rat_python PRIVATE h2rat h2rat_infer_support h2rat_app_common nlohmann_json::nlohmann_json)
 h2rat_target_defaults(h2rat_python)
 
 # The installed module finds libh2rat relative to itself: <prefix>/<python dir> -> <prefix>/<libdir>.

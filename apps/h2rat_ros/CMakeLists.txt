@@ -8,7 +8,7 @@ endif()
 add_executable(h2rat_ros ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/image_message.cpp)
 target_include_directories(h2rat_ros SYSTEM PRIVATE ${roscpp_INCLUDE_DIRS} ${std_msgs_INCLUDE_DIRS}
                                                     ${sensor_msgs_INCLUDE_DIRS})
-target_link_libraries(h2rat_ros PRIVATE h2rat h2rat_infer_support h2rat_encoder_cli nlohmann_json::nlohmann_json
+target_link_libraries(h2rat_ros PRIVATE h2rat h2rat_infer_support h2rat_app_common nlohmann_json::nlohmann_json
                                         ${roscpp_LIBRARIES} ${std_msgs_LIBRARIES} ${sensor_msgs_LIBRARIES})
 h2rat_target_defaults(h2rat_ros)
 set_property(TARGET h2rat_ros PROPERTY INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")

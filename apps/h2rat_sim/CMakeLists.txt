@@ -4,7 +4,7 @@ endif()
 file(GLOB H2RAT_SIM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(h2rat_sim ${H2RAT_SIM_APP_SOURCES})
 # h2rat: the engine, for `avoid` (assess at the reminder moment); the tools dir holds the reminder generator.
-target_link_libraries(h2rat_sim PRIVATE h2rat_simulator h2rat h2rat_cli_support CLI11::CLI11)
+target_link_libraries(h2rat_sim PRIVATE h2rat_simulator h2rat h2rat_app_common CLI11::CLI11)
 target_compile_definitions(h2rat_sim PRIVATE H2RAT_TOOLS_DIR="${H2RAT_SOURCE_DIR}/tools")
 h2rat_target_defaults(h2rat_sim)
 install(TARGETS h2rat_sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

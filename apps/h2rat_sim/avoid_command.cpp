@@ -83,35 +83,13 @@ bool generate_reminders(const AvoidArgs& a, long per_case, std::map<std::string,
   return rc == 0;
 }
 
-// A correction table read from JSON (the file correction-table writes, or a model's): names and P[t][e][c].
-struct Table {
-  std::vector<std::string> entities, corrections;
-  std::vector<std::vector<std::vector<double>>> p;
-  // argmax_c P[type][entity][c] (ties: the smaller index), as the engine picks it; -1 when out of range.
-  int recommend(int type, int entity) const {
-    if (type < 0 || type >= static_cast<int>(p.size()) || entity < 0 || entity >= static_cast<int>(p[type].size())) return -1;
-    const auto& row = p[static_cast<size_t>(type)][static_cast<size_t>(entity)];
-    return static_cast<int>(std::max_element(row.begin(), row.end()) - row.begin());
-  }
-};
-
-bool read_table(const std::string& path, Table& t, std::string& why) {
-  std::ifstream in(path);
+// A correction table from its JSON file (what correction-table writes), checked as a model's is.
+bool read_table(const std::string& path, h2rat::CorrectionTable& t, std::string& why) {
+  std::ifstream in(path, std::ios::binary);
   if (!in) return why = "cannot read '" + path + "'", false;
-  try {
-    const nlohmann::json j = nlohmann::json::parse(in);
-    t.entities = j.at("entities").get<std::vector<std::string>>();
-    t.corrections = j.at("corrections").get<std::vector<std::string>>();
-    t.p = j.at("probabilities").get<std::vector<std::vector<std::vector<double>>>>();
-  } catch (const std::exception& e) {
-    return why = "'" + path + "': not a correction table (" + std::string(e.what()) + ")", false;
-  }
-  if (t.p.size() != 4) return why = "'" + path + "': probabilities must have 4 rows (one per type)", false;
-  for (const auto& rows : t.p) {
-    if (rows.size() != t.entities.size()) return why = "'" + path + "': one row per entity expected", false;
-    for (const auto& row : rows)
-      if (row.size() != t.corrections.size()) return why = "'" + path + "': one value per correction expected", false;
-  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (h2rat::Status s = h2rat::CorrectionTable::parse(text.str(), t); !s) return why = "'" + path + "': " + s.message(), false;
   return true;
 }
 
@@ -151,11 +129,11 @@ class Recommender {
     }
     if (!a.table.empty()) {
       table_entity_of_class_.assign(avoid::entity_classes().size(), -1);
-      for (size_t e = 0; e < table_.entities.size(); ++e) {
-        const int c = avoid::entity_class_index(table_.entities[e]);
+      for (size_t e = 0; e < table_.entities().size(); ++e) {
+        const int c = avoid::entity_class_index(table_.entities()[e]);
         if (c >= 0) table_entity_of_class_[static_cast<size_t>(c)] = static_cast<int>(e);
       }
-      correction_of_table_ = map_names(table_.corrections, avoid::correction_index);
+      correction_of_table_ = map_names(table_.corrections(), avoid::correction_index);
       use_table_ = true;
     }
     return true;
@@ -207,14 +185,13 @@ class Recommender {
  private:
   void from_table(Answer& out) const {
     const int e = out.entity < 0 ? -1 : table_entity_of_class_[static_cast<size_t>(out.entity)];
-    const int c = table_.recommend(out.type, e);
+    const int c = table_.recommend(static_cast<h2rat::AbnormalType>(out.type), e, &out.probability);
     if (c < 0) return;
     out.correction = correction_of_table_[static_cast<size_t>(c)];
-    out.probability = static_cast<float>(table_.p[static_cast<size_t>(out.type)][static_cast<size_t>(e)][static_cast<size_t>(c)]);
   }
 
   bool stand_in_ = false, use_table_ = false;
-  Table table_;
+  h2rat::CorrectionTable table_;
   std::vector<int> table_entity_of_class_, correction_of_table_, model_entity_of_class_, correction_of_model_;
   std::shared_ptr<const h2rat::Model> model_;
   std::unique_ptr<h2rat::FrameEncoder> encoder_;

@@ -134,6 +134,28 @@ struct LoadOptions {
   Recurrent recurrent = Recurrent::automatic;
 };
 
+// P(correction | type, entity): the table a model embeds (h2rat.correction_table, docs/model-format.md), or one
+// read from the JSON file tools/train/correction_table.py and `h2rat_sim correction-table` write
+// ({"entities", "corrections", "probabilities"[4 types][entities][corrections]}; other keys are ignored).
+class H2RAT_API CorrectionTable {
+ public:
+  // Parses and checks the JSON (every row sums to 1, values in [0, 1]); never throws.
+  static Status parse(std::string_view json_text, CorrectionTable& out) noexcept;
+
+  bool empty() const noexcept { return corrections_.empty(); }
+  const std::vector<std::string>& entities() const noexcept { return entities_; }
+  const std::vector<std::string>& corrections() const noexcept { return corrections_; }
+  // argmax over corrections of P(correction | type, entity) (ties: the lower index), and that probability in
+  // *probability when given. -1 when the table is empty or entity is not an index into entities().
+  int recommend(AbnormalType type, int entity, float* probability = nullptr) const noexcept;
+  // P(correction | type, entity); 0 for indices out of range.
+  float probability(AbnormalType type, int entity, int correction) const noexcept;
+
+ private:
+  std::vector<std::string> entities_, corrections_;
+  std::vector<float> p_;  // [type][entity][correction], flattened
+};
+
 class H2RAT_API Model {
  public:
   // Loads a model in h2rat's safetensors format (docs/model-format.md). Never throws; on any defect of the
@@ -164,14 +186,12 @@ class H2RAT_API Model {
   // Tokenises a reminder exactly as assess() does (docs/tokenizer.md), against this model's vocabulary.
   // Allocates nothing and never throws; any bytes are accepted.
   void tokenize(std::string_view reminder, TokenizedReminder& out) const noexcept;
-  // Names of the corrections in the model's correction table (may be empty).
+  // The model's correction table (empty when it has none). Its entities() are the scene entity classes that
+  // EncodedFrame::region_entity indexes; assess() reports its recommend() for the entity the attention lands on.
+  const CorrectionTable& correction_table() const noexcept;
+  // Shorthands for correction_table()'s corrections(), recommend() and entities().
   const std::vector<std::string>& corrections() const noexcept;
-  // argmax over corrections of P(correction | type, entity) from the correction table (ties: the lower
-  // index), and that probability in *probability when given. -1 when the model has no table or entity is not
-  // an index into entities(). What assess() reports for the entity the attention lands on.
   int recommend(AbnormalType type, int entity, float* probability = nullptr) const noexcept;
-  // Names of the scene entity classes the correction table is indexed by (EncodedFrame::region_entity
-  // holds indices into this list; empty when the model has no correction table).
   const std::vector<std::string>& entities() const noexcept;
 
   ~Model();

@@ -35,8 +35,8 @@ namespace h2rat {
 // (row, col) is the pixels whose centres fall in the 14x14 grid's cell): the first pixel of region row or
 // column `index` on a side of `size` pixels (index 14: `size`), and a region's box {x0, y0, x1, y1}
 // (x1, y1 exclusive) in the frame's pixels. For 448x448 these are FocusRegion::box.
-int region_edge(int index, int size) noexcept;
-std::array<int, 4> region_box(int row, int col, int width, int height) noexcept;
+H2RAT_API int region_edge(int index, int size) noexcept;
+H2RAT_API std::array<int, 4> region_box(int row, int col, int width, int height) noexcept;
 
 // One id of an id image.
 struct LegendEntry {
@@ -47,7 +47,7 @@ struct LegendEntry {
 
 // One named shape in the frame's pixels (x right, y down; a pixel's centre is at +0.5). Later shapes are in
 // front of earlier ones where they overlap, as in an id image drawn in list order.
-struct EntityShape {
+struct H2RAT_API EntityShape {
   std::string name;
   std::vector<std::array<float, 2>> polygon;  // >= 3 vertices, any winding (even-odd fill)
   bool support = false;
@@ -65,14 +65,14 @@ struct LabelReport {
 // region (row, col) covers the pixels the 448x448 resize maps to it). Ids not in the legend label nothing.
 // invalid_argument for a null or empty image, a frame of no model or one without a correction table, a
 // legend id out of 0..65535 or listed twice. Call after Workspace::encode(), which clears the labels.
-Status label_regions(const std::uint16_t* ids, int width, int height, std::size_t row_stride,
+H2RAT_API Status label_regions(const std::uint16_t* ids, int width, int height, std::size_t row_stride,
                      const std::vector<LegendEntry>& legend, EncodedFrame& frame,
                      LabelReport* report = nullptr) noexcept;
 
 // The same from shapes on a frame of frame_width x frame_height pixels (rasterised at the trunk's 448x448
 // sampling of the frame). invalid_argument for a frame size < 1, a polygon of fewer than 3 vertices or a
 // non-finite coordinate; shapes partly or wholly outside the frame are clipped.
-Status label_regions(const std::vector<EntityShape>& shapes, int frame_width, int frame_height, EncodedFrame& frame,
+H2RAT_API Status label_regions(const std::vector<EntityShape>& shapes, int frame_width, int frame_height, EncodedFrame& frame,
                      LabelReport* report = nullptr) noexcept;
 
 }  // namespace h2rat

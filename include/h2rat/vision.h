@@ -70,7 +70,7 @@ class H2RAT_API FrameEncoder {
 H2RAT_API std::string trunk_capabilities();
 
 // Refuses (trunk_mismatch) an encoder whose trunk is not the one the model was trained on; with
-// allow_mismatch the check only prints a warning to stderr and returns ok.
+// allow_mismatch the check only logs a warning (set_log_callback; stderr by default) and returns ok.
 H2RAT_API Status check_trunk(const Model& model, const FrameEncoder& encoder, bool allow_mismatch) noexcept;
 
 // Resolves a trunk path as every h2rat tool does: a non-empty request is used as is; "" searches $H2RAT_TRUNK,
@@ -101,9 +101,5 @@ struct Int8CalibrationReport {
 // Runs the fp32 oneDNN trunk over the frames, picks each convolution's clip and writes the file. unsupported
 // in a build without oneDNN; bad_image names an unreadable frame; io_error when the file cannot be written.
 H2RAT_API Status calibrate_int8(const Int8CalibrationRequest& request, Int8CalibrationReport& out) noexcept;
-
-// The trunk file FrameEncoder::open would load for EncoderOptions::trunk_path = `requested` ("" = the default
-// search); bad_trunk saying where it looked when there is none.
-Status find_trunk_file(const std::string& requested, std::string& path) noexcept;
 
 }  // namespace h2rat

@@ -60,7 +60,7 @@ void assign(const std::vector<long>& count, const std::vector<long>& region_pixe
 }
 
 Status check_frame(const EncodedFrame& frame) {
-  const Model* model = frame.data().model.get();
+  const Model* model = data_of(frame).model.get();
   if (!model) return Status::Error(StatusCode::invalid_argument, "labels: the frame has no model");
   if (model->entities().empty())
     return Status::Error(StatusCode::invalid_argument,
@@ -100,7 +100,7 @@ Status label_regions(const std::uint16_t* ids, int width, int height, std::size_
       return Status::Error(StatusCode::invalid_argument, "labels: row stride %zu is less than the width %d", row_stride,
                            width);
     LabelReport report;
-    NameMap names{frame.data().model->entities(), report};
+    NameMap names{data_of(frame).model->entities(), report};
     std::vector<int> entity_of_id(kMaxId + 1, -1);
     std::vector<bool> listed(kMaxId + 1, false);
     const std::size_t E = names.entities.size();

@@ -163,6 +163,8 @@ Status parse_sha256(const std::string& text, std::string& out) {
   return Status::Ok();
 }
 
+// The model's table: exactly the three keys (a model file carries nothing it does not read), then the
+// checks every correction table gets.
 Status parse_correction_table(const std::string& text, Model::Impl& m) {
   json j;
   Status s = parse_json("h2rat.correction_table", text, j);
@@ -170,33 +172,7 @@ Status parse_correction_table(const std::string& text, Model::Impl& m) {
   if (!j.is_object() || j.size() != 3 || !j.contains("entities") || !j.contains("corrections") ||
       !j.contains("probabilities"))
     return bad("h2rat.correction_table must be an object with exactly entities, corrections, probabilities");
-  if (!(s = parse_names("h2rat.correction_table entities", j["entities"], m.entities))) return s;
-  if (!(s = parse_names("h2rat.correction_table corrections", j["corrections"], m.corrections))) return s;
-  if (m.entities.size() > 32767) return bad("h2rat.correction_table has more than 32767 entities");
-  const std::size_t E = m.entities.size(), C = m.corrections.size();
-  const json& p = j["probabilities"];
-  if (!p.is_array() || p.size() != kNumTypes)
-    return bad("h2rat.correction_table probabilities must have %d rows (one per type)", kNumTypes);
-  m.correction_table.reserve(kNumTypes * E * C);
-  for (int t = 0; t < kNumTypes; ++t) {
-    if (!p[t].is_array() || p[t].size() != E)
-      return bad("correction_table probabilities[%d] must have %zu rows (one per entity)", t, E);
-    for (std::size_t e = 0; e < E; ++e) {
-      const json& row = p[t][e];
-      if (!row.is_array() || row.size() != C)
-        return bad("correction_table probabilities[%d][%zu] must have %zu values", t, e, C);
-      double sum = 0;
-      for (const json& v : row) {
-        const double x = v.is_number() ? v.get<double>() : -1.0;
-        if (!std::isfinite(x) || x < 0 || x > 1)
-          return bad("correction_table probabilities[%d][%zu] has a value that is not in [0, 1]", t, e);
-        sum += x;
-        m.correction_table.push_back(static_cast<float>(x));
-      }
-      if (std::fabs(sum - 1.0) > kCorrectionRowTolerance)
-        return bad("correction_table probabilities[%d][%zu] sums to %.6f, not 1", t, e, sum);
-    }
-  }
+  if (!(s = CorrectionTable::parse(text, m.correction_table))) return bad("h2rat.%s", s.message());
   return Status::Ok();
 }
 
@@ -436,28 +412,77 @@ const std::string& Model::sha256() const noexcept { return impl_->sha256; }
 int Model::default_border() const noexcept { return impl_->border; }
 int Model::token_id(std::string_view token) const noexcept { return impl_->vocabulary.id(token); }
 const std::vector<std::string>& Model::vocabulary() const noexcept { return impl_->vocabulary.words(); }
-const std::vector<std::string>& Model::corrections() const noexcept { return impl_->corrections; }
-const std::vector<std::string>& Model::entities() const noexcept { return impl_->entities; }
+Status CorrectionTable::parse(std::string_view json_text, CorrectionTable& out) noexcept {
+  try {
+    CorrectionTable t;
+    json j;
+    Status s = parse_json("correction_table", std::string(json_text), j);
+    if (!s) return s;
+    if (!j.is_object() || !j.contains("entities") || !j.contains("corrections") || !j.contains("probabilities"))
+      return bad("correction_table must be an object with entities, corrections and probabilities");
+    if (!(s = parse_names("correction_table entities", j["entities"], t.entities_))) return s;
+    if (!(s = parse_names("correction_table corrections", j["corrections"], t.corrections_))) return s;
+    // region_entity holds entity indices as int16.
+    if (t.entities_.size() > 32767) return bad("correction_table has more than 32767 entities");
+    const std::size_t E = t.entities_.size(), C = t.corrections_.size();
+    const json& p = j["probabilities"];
+    if (!p.is_array() || p.size() != kNumTypes)
+      return bad("correction_table probabilities must have %d rows (one per type)", kNumTypes);
+    t.p_.reserve(kNumTypes * E * C);
+    for (int type = 0; type < kNumTypes; ++type) {
+      if (!p[type].is_array() || p[type].size() != E)
+        return bad("correction_table probabilities[%d] must have %zu rows (one per entity)", type, E);
+      for (std::size_t e = 0; e < E; ++e) {
+        const json& row = p[type][e];
+        if (!row.is_array() || row.size() != C)
+          return bad("correction_table probabilities[%d][%zu] must have %zu values", type, e, C);
+        double sum = 0;
+        for (const json& v : row) {
+          const double x = v.is_number() ? v.get<double>() : -1.0;
+          if (!std::isfinite(x) || x < 0 || x > 1)
+            return bad("correction_table probabilities[%d][%zu] has a value that is not in [0, 1]", type, e);
+          sum += x;
+          t.p_.push_back(static_cast<float>(x));
+        }
+        if (std::fabs(sum - 1.0) > kCorrectionRowTolerance)
+          return bad("correction_table probabilities[%d][%zu] sums to %.6f, not 1", type, e, sum);
+      }
+    }
+    out = std::move(t);
+    return Status::Ok();
+  } catch (const std::bad_alloc&) {
+    return bad("out of memory reading a correction table");
+  }
+}
 
-int Model::Impl::recommend(AbnormalType type, int entity, float* probability) const noexcept {
-  const int t = static_cast<int>(type), C = static_cast<int>(corrections.size());
+float CorrectionTable::probability(AbnormalType type, int entity, int correction) const noexcept {
+  const int t = static_cast<int>(type), E = static_cast<int>(entities_.size()), C = static_cast<int>(corrections_.size());
+  if (t < 0 || t >= kNumTypes || entity < 0 || entity >= E || correction < 0 || correction >= C) return 0.f;
+  return p_[(static_cast<std::size_t>(t) * E + entity) * C + correction];
+}
+
+int CorrectionTable::recommend(AbnormalType type, int entity, float* probability_out) const noexcept {
+  const int t = static_cast<int>(type), C = static_cast<int>(corrections_.size());
   int best = -1;
   float best_p = 0.f;
-  if (C > 0 && t >= 0 && t < kNumTypes && entity >= 0 && entity < static_cast<int>(entities.size())) {
+  if (C > 0 && t >= 0 && t < kNumTypes && entity >= 0 && entity < static_cast<int>(entities_.size())) {
     for (int c = 0; c < C; ++c) {
-      const float p = correction_probability(t, entity, c);
+      const float p = probability(type, entity, c);
       if (best < 0 || p > best_p) {
         best = c;
         best_p = p;
       }
     }
   }
-  if (probability) *probability = best_p;
+  if (probability_out) *probability_out = best_p;
   return best;
 }
 
+const CorrectionTable& Model::correction_table() const noexcept { return impl_->correction_table; }
+const std::vector<std::string>& Model::corrections() const noexcept { return impl_->correction_table.corrections(); }
+const std::vector<std::string>& Model::entities() const noexcept { return impl_->correction_table.entities(); }
 int Model::recommend(AbnormalType type, int entity, float* probability) const noexcept {
-  return impl_->recommend(type, entity, probability);
+  return impl_->correction_table.recommend(type, entity, probability);
 }
 
 void Model::tokenize(std::string_view reminder, TokenizedReminder& out) const noexcept {

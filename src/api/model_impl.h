@@ -22,24 +22,12 @@ struct H2RAT_LOCAL Model::Impl {
   std::string sha256;  // of the model file's bytes
   int border = 0;
   int max_tokens = kMaxTokens;
-  // Correction table: P(correction | type, entity), [kNumTypes][entities][corrections] flattened; empty when
-  // the model has none.
-  std::vector<std::string> entities;
-  std::vector<std::string> corrections;
-  std::vector<float> correction_table;
+  CorrectionTable correction_table;  // empty when the model has none
   std::map<std::string, std::string> metadata;
   std::string recurrent_choice;  // Model::recurrent_choice()
 
   // Wraps a validated Impl in a Model (whose constructor is private to the API).
   static std::shared_ptr<const Model> make(std::unique_ptr<Impl> impl);
-
-  float correction_probability(int type, int entity, int correction) const noexcept {
-    const std::size_t E = entities.size(), C = corrections.size();
-    return correction_table[(static_cast<std::size_t>(type) * E + static_cast<std::size_t>(entity)) * C +
-                            static_cast<std::size_t>(correction)];
-  }
-  // argmax_c P(c | type, entity), ties to the lower index; -1 without a table or for an entity out of range.
-  int recommend(AbnormalType type, int entity, float* probability) const noexcept;
 };
 
 struct H2RAT_LOCAL EncodedFrame::Data {

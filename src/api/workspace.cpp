@@ -58,7 +58,7 @@ void pick_correction(const Model::Impl& m, const EncodedFrame& frame, Assessment
   a.attended_entity = -1;
   a.correction = -1;
   a.correction_probability = 0.f;
-  const int E = static_cast<int>(m.entities.size());
+  const int E = static_cast<int>(m.correction_table.entities().size());
   if (E == 0) return;
   // A model has at most 32767 entities (the loader's cap), so the mass per entity fits a fixed-size sum
   // only if we bound it; accumulate per region instead: 196 regions, at most 196 distinct labels.
@@ -78,7 +78,7 @@ void pick_correction(const Model::Impl& m, const EncodedFrame& frame, Assessment
   for (int i = 1; i < labels; ++i)
     if (mass[i] > mass[best] || (mass[i] == mass[best] && label[i] < label[best])) best = i;
   a.attended_entity = label[best];
-  a.correction = m.recommend(a.type, a.attended_entity, &a.correction_probability);
+  a.correction = m.correction_table.recommend(a.type, a.attended_entity, &a.correction_probability);
 }
 
 }  // namespace
@@ -120,10 +120,10 @@ Status Workspace::assess(const EncodedFrame& frame, std::string_view reminder, A
                          nn::kMaxBorder);
   for (int r = 0; r < kNumRegions; ++r) {
     const int e = frame.region_entity[r];
-    if (e < -1 || (e >= 0 && e >= static_cast<int>(m.entities.size())))
+    if (e < -1 || (e >= 0 && e >= static_cast<int>(m.correction_table.entities().size())))
       return Status::Error(StatusCode::invalid_argument,
                            "assess: region_entity[%d] = %d is not -1 or an entity of the model (it has %zu)", r,
-                           e, m.entities.size());
+                           e, m.correction_table.entities().size());
   }
 
   Assessment a;

@@ -1,6 +1,5 @@
 # Core engine tests: the safetensors reader, model loading and validation, the network, heap-allocation
 # freedom of the real-time path, and parity with the PyTorch reference (tools/reference/make_reference.py).
-# One label per executable (h2rat_add_gtest passes LABELS to gtest_discover_tests unescaped).
 set(_core_libs nlohmann_json::nlohmann_json Eigen3::Eigen)
 h2rat_add_gtest(NAME core_safetensors INTERNAL SOURCES safetensors_test.cpp LABELS unit LIBS ${_core_libs} TIMEOUT 60)
 h2rat_add_gtest(NAME core_parity INTERNAL SOURCES parity_test.cpp LABELS parity LIBS ${_core_libs} TIMEOUT 60)

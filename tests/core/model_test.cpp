@@ -309,6 +309,34 @@ TEST(Model, CorrectionTable) {
   expect_bad_model(spec, "not in [0, 1]");
 }
 
+// The table file (correction-table's output, with its counts and source) reads as the model's table does.
+TEST(CorrectionTable, ReadsTheFileLayoutWithItsOtherKeys) {
+  nlohmann::json file = nlohmann::json::parse(correction_table());
+  file["counts"] = {1, 2, 3};
+  file["source"] = {{"command", "h2rat_sim correction-table"}};
+  CorrectionTable table;
+  ASSERT_TRUE(CorrectionTable::parse(file.dump(), table)) << CorrectionTable::parse(file.dump(), table).message();
+  EXPECT_EQ(table.entities(), (std::vector<std::string>{"cup", "bowl"}));
+  float p = -1.f;
+  EXPECT_EQ(table.recommend(AbnormalType::wrong_pose, 0, &p), 1);
+  EXPECT_FLOAT_EQ(p, 0.75f);
+  EXPECT_FLOAT_EQ(table.probability(AbnormalType::wrong_region, 1, 2), 0.5f);
+  EXPECT_EQ(table.probability(AbnormalType::wrong_region, 1, 3), 0.f);
+  EXPECT_EQ(table.recommend(AbnormalType::wrong_region, 2), -1);
+
+  // A failed parse leaves the table as it was and says why.
+  file["probabilities"][2][1] = {0.2, 0.3, 0.6};
+  const Status s = CorrectionTable::parse(file.dump(), table);
+  EXPECT_FALSE(s);
+  EXPECT_NE(std::string(s.message()).find("probabilities[2][1] sums to 1.100000"), std::string::npos) << s.message();
+  EXPECT_EQ(table.corrections().size(), 3u);
+  EXPECT_FALSE(CorrectionTable::parse("{not json", table));
+  EXPECT_FALSE(CorrectionTable::parse("[]", table));
+  CorrectionTable empty;
+  EXPECT_TRUE(empty.empty());
+  EXPECT_EQ(empty.recommend(AbnormalType::wrong_pose, 0), -1);
+}
+
 // Random prefixes and single-byte changes of a valid model file fail cleanly or load a valid model.
 TEST(Model, DamagedFilesNeverCrash) {
   const std::vector<std::uint8_t> good = random_model(small_dims()).bytes();

@@ -51,7 +51,8 @@ std::vector<float> check_schema(const json& j, bool batch, bool labelled = false
   for (auto it = j.begin(); it != j.end(); ++it) keys.insert(it.key());
   std::set<std::string> expected{"type", "probabilities", "attention", "attention_layer1", "frame_size", "focus",
                                  "correction", "correction_probability", "correction_text", "attended_entity",
-                                 "attended_share", "labels", "tokens", "unknown_words", "warnings", "model",
+                                 "attended_share", "labels", "tokens", "unknown_words", "dropped_bytes", "warnings",
+                                 "model",
                                  "timing_ms", "backend", "precision", "algorithm", "isa", "recurrent",
                                  "reminder_kernel"};
   if (batch) expected.insert({"line", "truncated"});
@@ -92,6 +93,21 @@ std::vector<float> check_schema(const json& j, bool batch, bool labelled = false
   return att;
 }
 
+// Invalid UTF-8 is read as word breaks, and said so: a warning on stderr and "dropped_bytes" in the JSON.
+TEST_F(InferAnswers, InvalidBytesInTheReminderAreReportedNotSilentlyDropped) {
+  RunResult r = infer("--image " + quote(kImage) + " --reminder " + quote("bad \xff\xfe utf8 cup") + " --json --model " +
+                      quote(model()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["dropped_bytes"], 2);
+  EXPECT_TRUE(contains(r.err, "warning: the reminder has 2 bytes that are not valid UTF-8")) << r.err;
+  ASSERT_FALSE(j["warnings"].empty());
+  EXPECT_TRUE(contains(j["warnings"][0], "2 bytes that are not valid UTF-8")) << j["warnings"];
+  r = infer("--image " + quote(kImage) + " --reminder " + quote("the \xff cup") + " --model " + quote(model()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.err, "1 byte that is not valid UTF-8")) << r.err;
+}
+
 TEST_F(InferAnswers, ImageJsonOverlayAndBatchAgree) {
   const std::string overlay = dir_->file("overlay.png");
   RunResult r = infer("--image " + quote(kImage) + " --reminder " + quote(kReminder) + " --json --overlay " + quote(overlay) +
@@ -101,6 +117,7 @@ TEST_F(InferAnswers, ImageJsonOverlayAndBatchAgree) {
   const std::vector<float> attention = check_schema(single, false);
   EXPECT_EQ(single["tokens"], json({"your", "fingers", "will", "not", "close", "around", "that", "cup"}));
   EXPECT_EQ(single["unknown_words"], json::array());
+  EXPECT_EQ(single["dropped_bytes"], 0);
   EXPECT_GT(single["timing_ms"]["encode"].get<double>(), 0.0);
   const cv::Mat picture = cv::imread(overlay);
   ASSERT_FALSE(picture.empty()) << "no overlay PNG";

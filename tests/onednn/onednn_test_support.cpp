@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "h2rat/status.h"
+#include "h2rat/vision.h"
 #include "vision/trunk_manifest.h"
 
 namespace h2rat::onednn_test {

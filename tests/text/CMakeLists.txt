@@ -1,8 +1,6 @@
 # Text tests: the tokenizer against the vectors shared with the Python twin, the vocabulary, and the Python
 # side itself (parity: both read tokenizer_cases.tsv).
 h2rat_add_gtest(NAME text_tokenizer INTERNAL SOURCES test_tokenizer.cpp LABELS parity TIMEOUT 120)
-# (one label each: h2rat_add_gtest passes LABELS unescaped to gtest_discover_tests, so a second label would
-# be read as a property name.)
 h2rat_add_gtest(NAME text_vocabulary INTERNAL SOURCES test_vocabulary.cpp LABELS unit TIMEOUT 60)
 
 # The C++ tokenizer as a filter (hex in, hex tokens out) for the Python side's differential test.

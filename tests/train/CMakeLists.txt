@@ -1,7 +1,7 @@
 # Training and evaluation tools: the metric and dataset code of h2rat_eval/h2rat_extract in C++, the
 # Python tools (tools/train), and a tiny end-to-end pipeline on synthetic data (label slow).
 h2rat_add_gtest(NAME train_attention_metric SOURCES test_attention_metric.cpp LABELS unit TIMEOUT 60
-                LIBS h2rat_eval_metrics h2rat_dataset)
+                LIBS h2rat_eval_metrics h2rat_app_common)
 
 add_test(NAME train_python_tools COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_train_py.py
          WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})

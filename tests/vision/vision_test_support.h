@@ -16,7 +16,6 @@
 
 #include "h2rat/h2rat.h"
 #include "h2rat/vision.h"
-#include "vision/trunk_manifest.h"
 
 namespace h2rat::vision_testing {
 

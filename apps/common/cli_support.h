@@ -1,7 +1,7 @@
 // What every h2rat command line (h2rat_infer, h2rat_sim, h2rat_eval, h2rat_extract, ...) does the same way for
 // the person typing: --help shows each option's default and an example; an unknown option is named as such with
 // the nearest known one ("unknown option --imgae (did you mean --image?)"); a path names what is wrong with it
-// (missing, a directory). Static library h2rat_cli_support (apps/cli_support/CMakeLists.txt), not libh2rat.
+// (missing, a directory). Part of the apps' static library h2rat_app_common (apps/common/), not libh2rat.
 #pragma once
 
 #include <string>
