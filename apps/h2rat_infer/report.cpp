@@ -171,7 +171,8 @@ std::string assessment_text(const h2rat::Model& model, const h2rat::Assessment& 
     s += "           next:";
     for (int i = 1; i < a.focus_count; ++i)
       s += format(" (%.0f,%.0f) %.2f", a.focus[i].row, a.focus[i].col, a.focus[i].weight);
-    s += format("   [row, col of the 14x14 grid; border ring %.0f off]\n", a.border);
+    s += a.border > 0 ? format("   [row, col of the 14x14 grid; border ring of %.0f suppressed]\n", a.border)
+                      : std::string("   [row, col of the 14x14 grid; no border filter]\n");
   }
   const std::string correction = correction_name(model, a);
   if (!correction.empty()) {
