@@ -12,7 +12,7 @@
 #include "api/model_impl.h"
 #include "io/safetensors.h"
 #include "text/tokenizer.h"
-#include "vision/sha256.h"
+#include "io/sha256.h"
 
 namespace h2rat {
 namespace {

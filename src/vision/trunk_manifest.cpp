@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "h2rat/vision.h"
-#include "vision/sha256.h"
+#include "io/sha256.h"
 
 namespace h2rat {
 namespace {

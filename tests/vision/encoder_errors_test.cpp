@@ -8,7 +8,7 @@
 
 #include "../core/model_builder.h"
 #include "h2rat/vision.h"
-#include "vision/sha256.h"
+#include "io/sha256.h"
 #include "vision_test_support.h"
 
 namespace h2rat {

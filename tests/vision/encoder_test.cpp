@@ -10,7 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "h2rat/vision.h"
-#include "vision/sha256.h"
+#include "io/sha256.h"
 #include "vision_test_support.h"
 
 namespace h2rat {

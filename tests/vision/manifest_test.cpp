@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "vision/sha256.h"
+#include "io/sha256.h"
 #include "vision/trunk_manifest.h"
 #include "vision_test_support.h"
 

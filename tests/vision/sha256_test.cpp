@@ -4,7 +4,7 @@
 #include <random>
 #include <string>
 
-#include "vision/sha256.h"
+#include "io/sha256.h"
 #include "vision_test_support.h"
 
 namespace h2rat {

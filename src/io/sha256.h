@@ -1,5 +1,6 @@
-// SHA-256 (FIPS 180-4), for identifying the trunk file an H2R-AT model was trained on. Small and dependency
-// free: the engine needs only this one hash, so it does not pull in a crypto library.
+// SHA-256 (FIPS 180-4), for identifying the trunk file an H2R-AT model was trained on and the model file that
+// answered. Small and dependency free: the engine needs only this one hash, so it does not pull in a crypto
+// library.
 #pragma once
 
 #include <array>

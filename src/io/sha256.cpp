@@ -1,5 +1,5 @@
 // SHA-256 after FIPS 180-4, section 6.2.
-#include "vision/sha256.h"
+#include "io/sha256.h"
 
 #include <algorithm>
 #include <cerrno>
