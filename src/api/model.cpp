@@ -25,6 +25,9 @@ constexpr int kMaxDim = 4096;               // d, k, E: keeps every tiled produc
 constexpr int kMaxVocabulary = 1 << 20;
 constexpr double kMaxInputTableBytes = 1024.0 * 1024.0 * 1024.0;  // 32 d V bytes
 constexpr double kCorrectionRowTolerance = 1e-3;
+// Trained heads have weights of magnitude below 100; with weights and frame features (Workspace::encode's
+// bound) both within 1e6, every product and sum of the network stays far inside float's range.
+constexpr double kMaxWeightMagnitude = 1e6;
 
 constexpr const char* kKnownKeys[] = {"h2rat.format_version", "h2rat.vocabulary", "h2rat.classes",
                                       "h2rat.dims",           "h2rat.trunk_sha256", "h2rat.border",
@@ -256,6 +259,10 @@ Status check_tensors(const io::TensorFile& file, const ModelDims& dims) {
       if (!std::isfinite(t->values[i]))
         return bad("tensor '%s' has a non-finite value (%f) at index %zu", e.name.c_str(),
                    static_cast<double>(t->values[i]), i);
+      if (std::fabs(t->values[i]) > kMaxWeightMagnitude)
+        return bad("tensor '%s' has the value %g at index %zu, beyond the %g a trained head's weights stay "
+                   "within (products of such weights overflow float: the answer would be NaN)",
+                   e.name.c_str(), static_cast<double>(t->values[i]), i, kMaxWeightMagnitude);
     }
   }
   return Status::Ok();

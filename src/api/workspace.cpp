@@ -53,6 +53,9 @@ int focus_regions(const std::array<float, kNumRegions>& p, std::array<FocusRegio
 
 namespace {
 
+// Frame features beyond this magnitude are refused (see the loader's bound on weights, src/api/model.cpp).
+constexpr double kMaxFeatureMagnitude = 1e6;
+
 // The entity with the most layer-2 attention mass, then argmax P(correction | type, entity).
 void pick_correction(const Model::Impl& m, const EncodedFrame& frame, Assessment& a) noexcept {
   a.attended_entity = -1;
@@ -98,6 +101,12 @@ Status Workspace::encode(const float* features, std::size_t count, EncodedFrame&
       return Status::Error(StatusCode::invalid_argument,
                            "encode: feature %d (region %d, channel %d) is not finite", i, i / kFeatureChannels,
                            i % kFeatureChannels);
+    // VGG16's pool5 activations are in the hundreds; far beyond, W f would overflow float (a NaN answer).
+    if (std::fabs(features[i]) > kMaxFeatureMagnitude)
+      return Status::Error(StatusCode::invalid_argument,
+                           "encode: feature %d (region %d, channel %d) is %g, beyond the %g pool5 features stay "
+                           "within", i, i / kFeatureChannels, i % kFeatureChannels,
+                           static_cast<double>(features[i]), kMaxFeatureMagnitude);
   }
   data->valid = false;
   out.region_entity.fill(-1);

@@ -120,6 +120,32 @@ TEST(Model, NonFiniteWeights) {
   expect_bad_model(spec, "tensor 'lstm.bias_hh_l0' has a non-finite value (inf) at index 0");
 }
 
+// Finite but huge weights (a fuzzer's find: answer.weight 1.7e38) would overflow float in the products and
+// answer NaN; the loader refuses them, and encode refuses features of the same kind.
+TEST(Model, WeightsAndFeaturesBeyondFloatsSafeRangeAreRefused) {
+  ModelSpec spec = random_model(small_dims());
+  spec.find("answer.weight")->values[3] = 1.7e38f;
+  expect_bad_model(spec, "tensor 'answer.weight' has the value 1.7e+38 at index 3, beyond the 1e+06");
+  spec = random_model(small_dims());
+  spec.find("image_proj.weight")->values[7] = -2e6f;
+  expect_bad_model(spec, "tensor 'image_proj.weight' has the value -2e+06 at index 7");
+  spec = random_model(small_dims());
+  spec.find("image_proj.weight")->values[7] = 1e6f;  // the bound itself is allowed
+  std::shared_ptr<const Model> model;
+  ASSERT_TRUE(load(spec, &model)) << load(spec).message();
+
+  Workspace ws(model);
+  EncodedFrame frame(model);
+  std::vector<float> features(kFeatureCount, 0.5f);
+  features[513] = 3e30f;
+  const Status s = ws.encode(features.data(), features.size(), frame);
+  EXPECT_EQ(s.code(), StatusCode::invalid_argument);
+  EXPECT_NE(std::string(s.message()).find("feature 513 (region 1, channel 1) is 3e+30, beyond the 1e+06"),
+            std::string::npos) << s.message();
+  features[513] = 1e6f;
+  EXPECT_TRUE(ws.encode(features.data(), features.size(), frame)) << "the bound itself is allowed";
+}
+
 TEST(Model, Vocabulary) {
   ModelSpec spec = random_model(small_dims());
   std::vector<std::string> words = spec.vocabulary;
