@@ -119,7 +119,8 @@ std::string convolution_text(const onednn::Vgg16Graph& graph) {
   switch (graph.algorithm()) {
     case onednn::ConvAlgorithm::direct: return "direct (oneDNN)";
     case onednn::ConvAlgorithm::winograd:
-      return std::string("winograd F(4x4,3x3), ") + graph.winograd_kernel() + " transforms, oneDNN matmul";
+      return std::string("winograd F(4x4,3x3), ") + graph.winograd_kernel() + " transforms, products " +
+             graph.winograd_products();
     case onednn::ConvAlgorithm::onednn_winograd: return "winograd (oneDNN convolution_winograd)";
   }
   return "unknown";

@@ -206,7 +206,8 @@ void Vgg16Graph::Impl::add_conv(const VggConv& conv, int index, memory::desc& cu
   // full resolution instead of 255 levels.
   const bool last = index + 1 == kVggConvCount;
   const dt dst_type = int8 && last ? dt::f32 : act;
-  const memory::desc dst_any(nchw_dims(oc, hw), dst_type, dst_tag);
+  const memory::desc dst_wanted(nchw_dims(oc, hw), dst_type, dst_tag);
+  memory::desc dst_any = dst_wanted;
   const memory::desc w_any(w_dims, wei, tag::any), b_md(b_dims, dt::f32, tag::x);
 
   // int8 scales: activations are q = x * s (s = 255 / calibrated max); weights per output channel
@@ -245,6 +246,18 @@ void Vgg16Graph::Impl::add_conv(const VggConv& conv, int index, memory::desc& cu
   // kernel takes it, else let the convolution choose and reorder once.
   const memory::desc src_given(cur.dims(), act, tag::any);
   dnnl::convolution_forward::primitive_desc pd = make_pd(src_given);
+  // A destination layout asked for (NHWC before our Winograd layers) that only the reference kernel writes
+  // (oneDNN 2.7 on AVX2, for conv1_1's three input channels: 3.4 s a frame): let the convolution choose its
+  // layout, and reorder its output once.
+  bool reorder_output = false;
+  if (dst_tag != tag::any && is_reference(pd.impl_info_str())) {
+    dst_any = memory::desc(nchw_dims(oc, hw), dst_type, tag::any);
+    dnnl::convolution_forward::primitive_desc chosen = make_pd(src_given);
+    if (!is_reference(chosen.impl_info_str())) {
+      pd = chosen;
+      reorder_output = true;
+    }
+  }
   const bool same_type = cur.data_type() == act;
   if (same_type && pd.src_desc() != cur) {
     try {
@@ -298,6 +311,10 @@ void Vgg16Graph::Impl::add_conv(const VggConv& conv, int index, memory::desc& cu
   step.scratchpad_bytes = pd.scratchpad_desc().get_size();
   steps.push_back(std::move(step));
   cur = pd.dst_desc();
+  if (reorder_output) {
+    add_reorder(conv.name + ".layout", cur, dst_wanted, 1.f, /*layout_only=*/true);
+    cur = dst_wanted;
+  }
 }
 
 // Our Winograd layer as a step: NHWC in (the previous step's output), NHWC out, with the pool after it fused.
@@ -558,6 +575,9 @@ Status Vgg16Graph::run_observed(float* features, ActivationObserver& observer) n
 GraphPrecision Vgg16Graph::precision() const noexcept { return impl_->precision; }
 ConvAlgorithm Vgg16Graph::algorithm() const noexcept { return impl_->algorithm; }
 const char* Vgg16Graph::winograd_kernel() const noexcept { return impl_->kernels ? impl_->kernels->name : ""; }
+const char* Vgg16Graph::winograd_products() const noexcept {
+  return impl_->kernels && impl_->kernels->products ? impl_->kernels->name : "oneDNN matmul";
+}
 const std::string& Vgg16Graph::isa() const noexcept { return impl_->cpu.isa; }
 int Vgg16Graph::primitive_count() const noexcept { return static_cast<int>(impl_->steps.size()); }
 int Vgg16Graph::executions_per_run() const noexcept {

@@ -76,6 +76,8 @@ class Vgg16Graph {
   ConvAlgorithm algorithm() const noexcept;
   // The Winograd transforms' kernel ("avx512", "avx2", "generic"), or "" for the other algorithms.
   const char* winograd_kernel() const noexcept;
+  // What multiplies the Winograd layers' tiles: "oneDNN matmul", or our kernel's name where we do.
+  const char* winograd_products() const noexcept;
   const std::string& isa() const noexcept;
   // e.g. "conv1_1 jit:avx2 ..." one line per primitive, for benchmarks and bug reports.
   std::string describe() const;

@@ -76,6 +76,7 @@ struct Conv::Impl {
   dnnl::matmul matmul;
   memory::desc src_md, weights_md, dst_md;
   memory packed_filters;  // tile blocks: U in the matmul's own layout
+  std::vector<float> plain_filters;  // tile blocks with our own products: U as [point][in][out]
   size_t scratchpad_bytes = 0;
 
   struct Thread {
@@ -144,6 +145,7 @@ struct Conv::Impl {
     matmul_impl = pd.impl_info_str();
   }
   std::string matmul_impl;
+  bool own_products() const { return kernels->products != nullptr && block_channels % 8 == 0; }
 
   // Tile blocks: U = G g G^T for every filter, once, into the matmul's layout.
   void pack_filters(const std::vector<float>& raw_taps) {
@@ -153,6 +155,10 @@ struct Conv::Impl {
                                       static_cast<size_t>(out_channels),
                                       plain.data() + static_cast<size_t>(c) * out_channels,
                                       static_cast<size_t>(in_channels) * out_channels, out_channels});
+    if (own_products()) {
+      plain_filters = std::move(plain);
+      return;
+    }
     const memory::desc plain_md({kPoints, in_channels, out_channels}, dt::f32, tag::abc);
     memory user(plain_md, engine, plain.data());
     packed_filters = memory(weights_md, engine);
@@ -175,6 +181,12 @@ struct Conv::Impl {
   }
 
   bool multiply(Thread& t) const {
+    if (own_products()) {
+      const bool kept = schedule == Schedule::tile_blocks;
+      kernels->products(TileProducts{block_tiles, in_channels, block_channels, kept ? t.v : shared_v, v_stride(),
+                                     kept ? plain_filters.data() : t.u, u_stride(), t.m, m_stride()});
+      return true;
+    }
     return dnnl_primitive_execute(matmul.get(), t.stream.get(), 4, t.args) == dnnl_success;
   }
 
@@ -256,14 +268,13 @@ void Conv::bind(const Workspace& w) {
     if (kept) {
       t.v = Impl::placed(base, Impl::half_pixel(m.in_channels));
       t.m = Impl::placed(t.v + m.v_floats(), Impl::half_pixel(m.out_channels));
-      t.src = memory(m.src_md, m.engine, t.v);
-      t.weights = m.packed_filters;
     } else {
       t.u = Impl::placed(base, 0);
       t.m = Impl::placed(t.u + m.u_floats(), Impl::half_pixel(m.out_channels));
-      t.src = shared_src;
-      t.weights = memory(m.weights_md, m.engine, t.u);
     }
+    if (m.own_products()) continue;  // no oneDNN call: the pointers are all it needs
+    t.src = kept ? memory(m.src_md, m.engine, t.v) : shared_src;
+    t.weights = kept ? m.packed_filters : memory(m.weights_md, m.engine, t.u);
     t.dst = memory(m.dst_md, m.engine, t.m);
     t.scratchpad = memory(scratchpad_md, m.engine, w.thread_scratchpad.at(i));
     t.args[0] = {DNNL_ARG_SRC, t.src.get()};
@@ -275,7 +286,7 @@ void Conv::bind(const Workspace& w) {
 
 Status Conv::run(const float* src, float* dst) noexcept {
   Impl& m = *impl_;
-  if (m.team.empty() || m.team[0].dst.get(true) == nullptr)
+  if (m.team.empty() || (m.team[0].m == nullptr))
     return Status::Error(StatusCode::internal, "winograd %s: run before bind", m.name.c_str());
   std::atomic<bool> failed{false};
   const int team = std::min(m.threads, omp_get_max_threads());
@@ -312,7 +323,8 @@ std::string Conv::describe() const {
     os << m.blocks << " blocks of " << m.block_tiles << " tiles, filters kept";
   else
     os << m.blocks << " blocks of " << m.block_channels << " output channels, filters per frame";
-  os << (m.pool ? ", ReLU + max pool fused" : ", ReLU fused") << "; matmul " << m.matmul_impl;
+  os << (m.pool ? ", ReLU + max pool fused" : ", ReLU fused") << "; products "
+     << (m.own_products() ? std::string(m.kernels->name) + " (ours)" : "oneDNN matmul " + m.matmul_impl);
   return os.str();
 }
 

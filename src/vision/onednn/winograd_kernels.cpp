@@ -27,7 +27,7 @@ inline V vmax(V a, V b) { return a > b ? a : b; }
 
 #include "vision/onednn/winograd_transforms.inl"
 
-const Kernels generic_table{"generic", kLanes, input_tile, output_tile, filter};
+const Kernels generic_table{"generic", kLanes, input_tile, output_tile, filter, nullptr};
 
 bool cpu_has_avx2_fma() noexcept {
 #if defined(__x86_64__)

@@ -58,12 +58,29 @@ struct FilterTaps {
   int n;
 };
 
+// The 36 tile products of a block: for every point p, C_p = A_p B_p with A_p rows x inner, B_p inner x cols and
+// C_p rows x cols, all row-major (A's rows `inner` apart, B's and C's `cols` apart), the points a_point /
+// b_point / c_point floats apart. cols must be a multiple of 8.
+struct TileProducts {
+  int rows, inner, cols;
+  const float* a;
+  size_t a_point;
+  const float* b;
+  size_t b_point;
+  float* c;
+  size_t c_point;
+};
+
 struct Kernels {
   const char* name;  // "generic", "avx2", "avx512"
   int lanes;         // channels per vector; every n passed must be a multiple of it
   void (*input_tile)(const InputTile&);
   void (*output_tile)(const OutputTile&);
   void (*filter)(const FilterTaps&);
+  // Our own products where oneDNN's matmul is not good enough (nullptr: oneDNN's). On AVX2, oneDNN 2.6's
+  // matmul runs its generic jit sgemm, which allocates packing buffers on every call (20,000 a frame);
+  // AVX-512 gets oneDNN's brgemm matmul, which takes our scratchpad and allocates nothing.
+  void (*products)(const TileProducts&);
 };
 
 enum class KernelChoice { automatic, generic, avx2, avx512 };

@@ -25,7 +25,7 @@ inline V vmax(V a, V b) { return _mm512_maskz_max_ps(static_cast<__mmask16>(0xFF
 }  // namespace
 
 extern const Kernels avx512_table;
-const Kernels avx512_table{"avx512", kLanes, input_tile, output_tile, filter};
+const Kernels avx512_table{"avx512", kLanes, input_tile, output_tile, filter, nullptr};
 
 }  // namespace h2rat::onednn::winograd
 #endif
