@@ -5,7 +5,10 @@
 //   h2rat_eval DIR [--model M.safetensors] [--split test|train|all] [--features TAG | --encode]
 //                  [--backend B --precision P --threads N --trunk T.onnx] [--border R]
 //                  [--plot PR.png] [--json] [--reminders FILE.tsv [--frames-per-reminder N]]
-//                  [--recurrent fp32|fp16|bf16|int8|auto]
+//                  [--recurrent fp32|fp16|bf16|int8|auto] [--ablate [--ablate-seed S]]
+//
+// --ablate: the language ablation (ablation.h): each pair is also scored with the reminder "stop" and with a
+// reminder of another case of the same scene, at the headline border; the JSON gains "ablation".
 //
 // --recurrent (default auto): the form of the LSTM's recurrent weights; when it is not fp32 every assessment is
 // also made by an fp32 copy of the model and the two are compared (same type, attention L1 over the regions).
@@ -34,8 +37,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utils/logger.hpp>
 
-#include "cli_support.h"
+#include "ablation.h"
 #include "attention_metric.h"
+#include "cli_support.h"
 #include "dataset.h"
 #include "encoder_cli.h"
 #include "figure.h"
@@ -61,7 +65,8 @@ struct Options {
   long long fresh_seed = 7000000;
   int fresh_per_case = 6;
   std::string fresh_dir, simulator;
-  bool encode = false, json_out = false, allow_mismatch = false;
+  bool encode = false, json_out = false, allow_mismatch = false, ablate = false;
+  std::uint32_t ablate_seed = 1;
   h2rat::Recurrent recurrent = h2rat::Recurrent::automatic;
 };
 
@@ -355,6 +360,10 @@ int run(Options o) {
   }
   FeatureSource source;
   if (Status s = source.open(o, *model, frame_order); !s) return fail(s);
+  LanguageAblation ablation;
+  std::vector<std::string> swapped;
+  if (o.ablate) swapped = shuffled_reminders(samples, pairs, o.ablate_seed);
+  int unswapped = 0;  // pairs whose scene has no other case to draw a reminder from
 
   Condition off, on;
   off.border = 0;
@@ -420,6 +429,7 @@ int run(Options o) {
         }
         c->confusion.add(s.type, a.type);
         c->attention.add(s.type, s.attention.data(), a.attention.data());
+        if (o.ablate && c == primary_condition) ablation.add(Wording::own, s, a.type, a.attention.data());
         const int t = static_cast<int>(s.type);
         const int state = a.type == s.type ? 2 : 1;
         if (!o.figure.empty() && c == primary_condition && state > figure_state[t]) {
@@ -431,6 +441,19 @@ int run(Options o) {
           row.reminder = pairs[k].reminder;
           std::copy(a.attention.begin(), a.attention.end(), row.robot.begin());
           std::copy(s.attention.begin(), s.attention.end(), row.human.begin());
+        }
+      }
+      if (usable && o.ablate) {
+        h2rat::AssessOptions opt;
+        opt.border = primary_condition->border;
+        if (Status st = ws.assess(frame, kNeutralReminder, a, opt); !st) return fail(st);
+        ablation.add(Wording::neutral, s, a.type, a.attention.data());
+        if (swapped[k].empty()) {
+          ++unswapped;
+        } else if (ws.assess(frame, swapped[k], a, opt)) {
+          ablation.add(Wording::shuffled, s, a.type, a.attention.data());
+        } else {
+          ++unswapped;  // a drawn reminder that has no word the model knows
         }
       }
       if (!usable) {
@@ -498,6 +521,12 @@ int run(Options o) {
     j["features"] = source.describe();
     j["model"] = o.model;
     j["recurrent"] = recurrent;
+    if (o.ablate) {
+      j["ablation"] = ablation.to_json();
+      j["ablation"]["seed"] = o.ablate_seed;
+      j["ablation"]["border"] = primary.border;
+      j["ablation"]["shuffled_unavailable"] = unswapped;
+    }
     std::printf("%s\n", j.dump(1).c_str());
     return 0;
   }
@@ -521,6 +550,10 @@ int run(Options o) {
                 b.precision[kTauHalf], b.recall[kTauHalf]);
   } else {
     std::printf("reference all-objects map: unavailable (the truth lacks 'objects' boxes)\n");
+  }
+  if (o.ablate) {
+    ablation.print();
+    if (unswapped) std::printf("  (%d pairs had no other case's reminder to swap in)\n", unswapped);
   }
   if (!o.plot.empty()) std::printf("P-R curves: %s\n", o.plot.c_str());
   return 0;
@@ -565,6 +598,9 @@ int main(int argc, char** argv) {
   app.add_option("--simulator", o.simulator, "The h2rat_sim program for fresh frames (default: $H2RAT_SIM, then "
                  "beside h2rat_eval, then PATH)");
   app.add_flag("--allow-trunk-mismatch", o.allow_mismatch, "Evaluate even if the features come from another trunk");
+  app.add_flag("--ablate", o.ablate, "The language ablation: also score every pair with the reminder \"stop\" and "
+               "with a reminder of another case of the same scene (seeded), for all, standard and intent cases");
+  app.add_option("--ablate-seed", o.ablate_seed, "Seed of the --ablate draw of another case's reminder (default 1)");
   h2rat_cli::add_recurrent_flag(app, o.recurrent);
   app.set_version_flag("--version", std::string("h2rat_eval ") + h2rat::version() +
                                         h2rat_cli::reminder_path_version(o.recurrent));
