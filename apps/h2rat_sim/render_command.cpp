@@ -1,4 +1,5 @@
 // h2rat_sim render --case ID --seed N --out FRAME.png --truth TRUTH.json [--labels LABELS.json] [--video CLIP.mp4]
+//                  [--intent K]
 // Runs one abnormal execution to its reminder moment; writes the 448x448 frame there, the attention truth and,
 // with --labels, the frame's entity labels for `h2rat_infer --labels`.
 #include <fstream>
@@ -17,7 +18,7 @@
 namespace {
 
 struct RenderArgs {
-  std::string case_id, out, truth, labels, video;
+  std::string case_id, out, truth, labels, video, intent;
   long long seed = 0;
 };
 
@@ -38,6 +39,7 @@ int run_render(const RenderArgs& a) {
     render::OffscreenRenderer renderer;
     cases::SampleOptions options;
     options.clip = !a.video.empty();
+    options.intent = a.intent;
     const cases::Sample s = cases::make_sample(*info, static_cast<std::uint32_t>(a.seed), renderer, options);
     if (!cv::imwrite(a.out, s.frame)) {
       std::cerr << "h2rat_sim render: cannot write '" << a.out << "'\n";
@@ -51,7 +53,7 @@ int run_render(const RenderArgs& a) {
     }
     if (!a.labels.empty()) {
       // A fresh world of the case's task: its entities and their ids are those of the world rendered.
-      const scene::SceneWorld world = cases::make_task_world(info->scenario, static_cast<std::uint32_t>(a.seed));
+      const scene::SceneWorld world = cases::make_task_world(info->scenario, static_cast<std::uint32_t>(a.seed), info->props);
       const std::string error = avoid::write_labels(a.labels, s.ids, avoid::entity_class_table(*world.world));
       if (!error.empty()) {
         std::cerr << "h2rat_sim render: " << error << "\n";
@@ -71,6 +73,9 @@ int run_render(const RenderArgs& a) {
                                 {"target_pixels", s.truth.target_pixels}, {"boxes", s.truth_json["boxes"]}}
                      .dump()
               << "\n";
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "h2rat_sim render: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "h2rat_sim render: " << e.what() << "\n";
     return 1;
@@ -82,7 +87,8 @@ void add_render(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("render", "Run an abnormal case to its reminder moment; write the frame and attention truth");
   auto args = std::make_shared<RenderArgs>();
   cmd->add_option("--case", args->case_id,
-                  "case id: K-A1 K-A2 K-P1 K-P2 K-R1 K-R2 K-S1 K-S2 F-A1 F-A2 F-P1 F-P2 F-R1 F-R2 F-S1 F-S2 "
+                  "case id: K-A1 K-A2 K-P1 K-P2 K-R1 K-R2 K-S1 K-S2 F-A1 F-A2 F-P1 F-P2 F-R1 F-R2 F-S1 F-S2, or an intent "
+                  "case K-I1 K-I2 F-I1 F-I2 "
                   "(`h2rat_sim cases` says what each is)")
       ->required();
   cmd->add_option("--seed", args->seed, "scene seed (0..4294967295)")->required();
@@ -91,6 +97,9 @@ void add_render(CLI::App& app, int& exit_code) {
   cmd->add_option("--labels", args->labels,
                   "entity labels of the frame for h2rat_infer --labels: a JSON legend and, beside it, its id image "
                   "(LABELS without .json + .ids.png)");
+  cmd->add_option("--intent", args->intent,
+                  "intent cases (K-I1, K-I2, F-I1, F-I2): the candidate the person meant, as its index in the truth's "
+                  "\"candidates\" or its entity name (default: drawn from the seed); the frame is the same for every one");
   cmd->add_option("--video", args->video, "a clip around the moment (2 s before, 1 s after), MP4");
   cmd->callback([args, &exit_code] { exit_code = run_render(*args); });
 }

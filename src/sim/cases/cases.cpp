@@ -1,5 +1,6 @@
 #include "sim/cases/cases.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -87,6 +88,9 @@ struct CaseSetup {
   // Returns the rule's description (with the measured value) once the abnormality is plain to see.
   std::function<std::optional<std::string>(const World&)> moment;
   std::function<AttentionTargets(const World&)> targets;
+  // Intent cases: every candidate, and which one the robot goes for (drawn from the execution's seed only).
+  std::function<std::vector<Candidate>(const World&)> candidates = {};
+  int robot_target = -1;
 };
 
 using Maker = CaseSetup (*)(const scene::SceneLayout&, const World&, Rng&);
@@ -551,7 +555,148 @@ CaseSetup f_s2(const scene::SceneLayout& L, const World& w, Rng& rng) {
   return misplaced_gear(L, spot, kGearReleaseHeight, rng, "red_bin");
 }
 
+// -- Intent cases: several candidates, the robot goes for one, the person meant another --
+
+// A setup that cannot run on this scene (too few candidates found room): its plan fails, the seed is skipped.
+CaseSetup impossible(const std::string& why) {
+  Action a{Action::Kind::move, why, {}, false, true, ArmJoints::Zero(), 0.5, 0, 0};
+  return {Plan{a}, [](const World&) { return std::optional<std::string>(); }, [](const World&) { return AttentionTargets{}; },
+          {}, -1};
+}
+
+// The robot reaches for `names[target]` (each object standing at the place starts[i]); the moment is its hand
+// near it, as in K-R1 and F-R1.
+CaseSetup reach_for_one_of(const scene::SceneLayout& L, const std::vector<std::string>& names,
+                           const std::vector<std::string>& kinds, const std::vector<std::string>& starts,
+                           double grasp_height, double above, Rng& rng) {
+  const int target = rng.integer(0, static_cast<int>(names.size()) - 1);
+  const std::string wrong = names[static_cast<size_t>(target)];
+  PickPlace p = nominal_pick_place(L);
+  p.pick = L.place(starts[static_cast<size_t>(target)]).position;
+  p.grasp_height = grasp_height;
+  p.yaw = std::atan2(p.pick.y(), p.pick.x()) + kPi / 2;
+  const double near = rng.uniform(0.08, 0.12);
+  const Vector3d at_object = p.pick;
+  CaseSetup s;
+  s.plan = pick_and_place(p);
+  s.moment = [=](const World& w) -> std::optional<std::string> {
+    const Vector3d h = hand(w);
+    const double d = horizontal(h, at_object);
+    if (d < near && h.z() < at_object.z() + above) return fmt(("hand near the " + wrong + ":").c_str(), d * 100, " cm");
+    return std::nullopt;
+  };
+  s.targets = [](const World&) { return AttentionTargets{}; };
+  s.candidates = [names, kinds, &L](const World& w) {
+    std::vector<Candidate> out;
+    for (size_t i = 0; i < names.size(); ++i)
+      out.push_back({names[i], kinds[i], L.object(names[i]).colour, "", entity_target(w, names[i])});
+    return out;
+  };
+  s.robot_target = target;
+  return s;
+}
+
+CaseSetup k_i1(const scene::SceneLayout& L, const World&, Rng& rng) {
+  // Four drinks of different colours and kinds; the robot reaches for one of them.
+  std::vector<std::string> names, kinds, starts;
+  for (const auto& [name, kind] : {std::pair<const char*, const char*>{"water_cup", "cup"}, {"empty_cup", "cup"},
+                                   {"mug", "mug"}, {"glass", "glass"}}) {
+    if (!L.has_object(name)) continue;
+    names.push_back(name);
+    kinds.push_back(kind);
+    starts.push_back(std::string(name) + "_start");
+  }
+  if (names.size() < 3) return impossible("fewer than three drinks on this table");
+  return reach_for_one_of(L, names, kinds, starts, kCupGraspHeight, 0.45, rng);
+}
+
+CaseSetup k_i2(const scene::SceneLayout& L, const World&, Rng& rng) {
+  // Three places to put the water cup down; the robot lowers it over one of them.
+  struct Spot {
+    const char* place;
+    const char* description;
+  };
+  static const Spot kSpots[] = {{"cup_target", "beside the plate"}, {"tray_top", "on the tray"},
+                                {"bottle_side", "next to the bottle"}};
+  const int target = rng.integer(0, 2);
+  PickPlace p = nominal_pick_place(L);
+  const scene::Place& spot = L.place(kSpots[target].place);
+  p.place = spot.position;
+  const double lowered = rng.uniform(0.04, 0.07), carry_z = p.carry_z;
+  const Vector3d over = spot.position;
+  CaseSetup s;
+  s.plan = pick_and_place(p);
+  s.moment = [=](const World& w) -> std::optional<std::string> {
+    if (!holding(w, "water_cup")) return std::nullopt;
+    const Vector3d h = hand(w);
+    if (horizontal(h, over) < 0.05 && h.z() < carry_z - lowered)
+      return fmt(("lowering the cup " + std::string(kSpots[target].description) + ",").c_str(), (carry_z - h.z()) * 100, " cm down");
+    return std::nullopt;
+  };
+  s.targets = [](const World&) { return AttentionTargets{}; };
+  s.candidates = [&L](const World& w) {
+    std::vector<Candidate> out;
+    for (const Spot& k : kSpots) {
+      const scene::Place& pl = L.place(k.place);
+      if (std::string(k.place) == "tray_top")
+        out.push_back({"tray", "tray", L.object("tray").colour, k.description, entity_target(w, "tray")});
+      else
+        out.push_back({k.place, "spot", "", k.description, place_target(k.description, pl.position, pl.radius)});
+    }
+    return out;
+  };
+  s.robot_target = target;
+  return s;
+}
+
+CaseSetup f_i1(const scene::SceneLayout& L, const World&, Rng& rng) {
+  // Three defective gears of different colours on the belt; the robot reaches for one of them.
+  std::vector<std::string> names, kinds, starts;
+  for (const scene::Place& pl : L.places) {
+    if (pl.name.rfind("defective_", 0) != 0 || pl.name == "defective_gear_start") continue;
+    names.push_back(pl.name.substr(10));  // "defective_gear_3" -> "gear_3"
+    kinds.push_back("gear");
+    starts.push_back(pl.name);
+  }
+  if (names.size() < 3) return impossible("fewer than three defective gears on this belt");
+  return reach_for_one_of(L, names, kinds, starts, kGearGraspHeight, 0.35, rng);
+}
+
 const Maker kMakers[] = {k_a1, k_a2, k_p1, k_p2, k_r1, k_r2, k_s1, k_s2, f_a1, f_a2, f_p1, f_p2, f_r1, f_r2, f_s1, f_s2};
+CaseSetup f_i2(const scene::SceneLayout& L, const World&, Rng& rng) {
+  // Three bins of different colours; the robot carries the defective gear over one of them to drop it.
+  std::vector<std::string> bins;
+  for (const char* name : {"red_bin", "green_bin", "blue_bin", "yellow_bin"})
+    if (L.has_object(name)) bins.push_back(name);
+  if (bins.size() < 3) return impossible("fewer than three bins on this bench");
+  const int target = rng.integer(0, static_cast<int>(bins.size()) - 1);
+  const std::string bin = bins[static_cast<size_t>(target)];
+  PickPlace p = nominal_pick_place(L);
+  p.place = L.place(bin).position;
+  const double near = rng.uniform(0.04, 0.07);
+  const Vector3d over = p.place;
+  CaseSetup s;
+  s.plan = pick_and_place(p);
+  s.moment = [=](const World& w) -> std::optional<std::string> {
+    if (!holding(w, "gear_defective")) return std::nullopt;
+    const double d = horizontal(hand(w), over);
+    if (d < near) return fmt(("gear held over the " + bin + ",").c_str(), d * 100, " cm off");
+    return std::nullopt;
+  };
+  s.targets = [](const World&) { return AttentionTargets{}; };
+  s.candidates = [bins, &L](const World& w) {
+    std::vector<Candidate> out;
+    for (const std::string& b : bins) {
+      const std::string colour = L.object(b).colour;
+      out.push_back({b, "bin", colour, "in the " + colour + " bin", entity_target(w, b)});
+    }
+    return out;
+  };
+  s.robot_target = target;
+  return s;
+}
+
+const Maker kIntentMakers[] = {k_i1, k_i2, f_i1, f_i2};
 
 }  // namespace
 
@@ -578,11 +723,29 @@ const std::vector<CaseInfo>& all_cases() {
   return cases;
 }
 
+const std::vector<CaseInfo>& intent_cases() {
+  using A = h2rat::AbnormalType;
+  using P = scene::Props;
+  static const std::vector<CaseInfo> cases = {
+      {"K-I1", Scenario::kitchen, A::wrong_region, "reaches for one of four drinks, not the one the person wanted",
+       "the drink they wanted", P::drinks},
+      {"K-I2", Scenario::kitchen, A::wrong_spatial_relation,
+       "lowers the cup at one of three places, not the one they wanted", "where they wanted it", P::tray},
+      {"F-I1", Scenario::factory, A::wrong_region,
+       "reaches for one of three defective gears, not the one meant", "the gear they meant", P::defects},
+      {"F-I2", Scenario::factory, A::wrong_spatial_relation,
+       "carries the gear to one of three bins, not the one they wanted", "the bin they meant", P::bins},
+  };
+  return cases;
+}
+
 const CaseInfo& find_case(const std::string& id) {
-  for (const CaseInfo& c : all_cases())
-    if (c.id == id) return c;
+  for (const auto* list : {&all_cases(), &intent_cases()})
+    for (const CaseInfo& c : *list)
+      if (c.id == id) return c;
   std::string known;
-  for (const CaseInfo& c : all_cases()) known += (known.empty() ? "" : ", ") + c.id;
+  for (const auto* list : {&all_cases(), &intent_cases()})
+    for (const CaseInfo& c : *list) known += (known.empty() ? "" : ", ") + c.id;
   throw std::invalid_argument("unknown case '" + id + "' (known: " + known + ")");
 }
 
@@ -609,15 +772,18 @@ CaseResult CaseExecution::run(const RunOptions& options, int max_variations) {
 }
 
 CaseResult CaseExecution::run_once(const RunOptions& options, std::uint32_t variation) {
+  // The execution's seed index: the case's place in all_cases(), the intent cases after the sixteen.
+  const std::vector<CaseInfo>& list = info_.intent() ? intent_cases() : all_cases();
   size_t index = 0;
-  while (&all_cases()[index] != &info_) ++index;
+  while (&list[index] != &info_) ++index;
+  const size_t seed_index = info_.intent() ? all_cases().size() + index : index;
   state_ = std::make_unique<State>();
-  Rng rng(execution_seed(seed_, static_cast<std::uint32_t>(index), variation));
-  state_->scene = start_task(info_.scenario, seed_, rng);
+  Rng rng(execution_seed(seed_, static_cast<std::uint32_t>(seed_index), variation));
+  state_->scene = start_task(info_.scenario, seed_, rng, info_.props);
   World& w = *state_->scene.world;
   const scene::SceneLayout& L = state_->scene.layout;
   state_->monitor = std::make_unique<TaskMonitor>(w, L);
-  const CaseSetup setup = kMakers[index](L, w, rng);
+  const CaseSetup setup = (info_.intent() ? kIntentMakers : kMakers)[index](L, w, rng);
   CaseResult r;
   r.variation = variation;
   const double t0 = w.time();
@@ -631,6 +797,8 @@ CaseResult CaseExecution::run_once(const RunOptions& options, std::uint32_t vari
         r.moment_time = w.time() - t0;
         r.moment_rule = *rule;
         r.targets = setup.targets(w);
+        if (setup.candidates) r.candidates = setup.candidates(w);
+        r.robot_target = setup.robot_target;
         if (options.on_moment) options.on_moment(w);
         if (options.stop_at_moment && options.continue_after_moment <= 0) return true;
       }

@@ -29,11 +29,17 @@ struct CaseInfo {
   h2rat::AbnormalType type;  // the engine's answer for this case is right when it says this type
   std::string robot_does;  // what the robot does wrong, in words for people
   std::string human_looks_at;
+  // Intent cases: the scene's extra props. Their frame shows the robot going for one of several candidates
+  // and nothing in it says which one the person meant; only the reminder does (Candidate, make_sample).
+  scene::Props props = scene::Props::none;
+  bool intent() const { return props != scene::Props::none; }
 };
 
 // The sixteen cases in the table's order (K-A1 ... F-S2).
 const std::vector<CaseInfo>& all_cases();
-// Throws std::invalid_argument naming the known ids when `id` is not one of them.
+// The intent cases (K-I1, K-I2, F-I1, F-I2): frames only the reminder can explain.
+const std::vector<CaseInfo>& intent_cases();
+// Either kind. Throws std::invalid_argument naming the known ids when `id` is not one of them.
 const CaseInfo& find_case(const std::string& id);
 
 // What the person looks at: named groups, each some entities (ids in the world: "hand" is link_6 and the six
@@ -44,6 +50,16 @@ struct AttentionTarget {
   std::optional<scene::Place> place;  // a disc in the plane z = place.position.z
 };
 using AttentionTargets = std::vector<AttentionTarget>;
+
+// One thing an intent case's person may have meant (an object, or a place to put something), how people
+// name it, and what they look at when they mean it.
+struct Candidate {
+  std::string entity;       // the world entity or the layout place it is
+  std::string kind;         // "cup", "mug", "glass", "gear", "tray", "spot"
+  std::string colour;       // a plain colour word, unique among the candidates; "" for a spot
+  std::string description;  // how a person names a place ("beside the plate"); "" for objects
+  AttentionTarget target;
+};
 
 struct RunOptions {
   bool stop_at_moment = true;  // false: run the plan to its end (and judge it)
@@ -66,6 +82,10 @@ struct CaseResult {
   Judgement judgement;       // the final state's judgement (when finished)
   std::string plan_error;    // a planning failure (IK unreachable): the seed's variation is redrawn
   std::uint32_t variation = 0;  // which draw of the perturbation was used
+  // Intent cases: every candidate (resolved at the moment) and the one the robot is going for. `targets` is
+  // then empty: the truth is the intended candidate's, which the frame does not depend on.
+  std::vector<Candidate> candidates;
+  int robot_target = -1;
 };
 
 // One case on one scene, alive: the world stays at the moment (or the end) for rendering.

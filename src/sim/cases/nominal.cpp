@@ -25,15 +25,16 @@ ArmJoints ready_pose(const World& w, const scene::SceneLayout& L, scene::parts::
 
 }  // namespace
 
-scene::SceneWorld make_task_world(scene::Scenario scenario, std::uint32_t seed) {
+scene::SceneWorld make_task_world(scene::Scenario scenario, std::uint32_t seed, scene::Props props) {
   World::Options physics;
   physics.time_step = kStepSeconds;
   physics.solver_iterations = kSolverIterations;
-  return scene::make_scene_world(scenario, seed, true, physics);
+  return scene::make_scene_world(scenario, seed, true, physics, props);
 }
 
-scene::SceneWorld start_task(scene::Scenario scenario, std::uint32_t seed, scene::parts::Rng& rng) {
-  scene::SceneWorld s = make_task_world(scenario, seed);
+scene::SceneWorld start_task(scene::Scenario scenario, std::uint32_t seed, scene::parts::Rng& rng,
+                             scene::Props props) {
+  scene::SceneWorld s = make_task_world(scenario, seed, props);
   s.world->arm()->reset_joints(ready_pose(*s.world, s.layout, rng));
   s.world->step(kReadySettleSeconds);
   return s;

@@ -25,11 +25,13 @@ class Rng;
 namespace h2rat::sim::cases {
 
 // The scene for (scenario, seed) with the arm, in a world stepping at kStepSeconds with kSolverIterations.
-scene::SceneWorld make_task_world(scene::Scenario scenario, std::uint32_t seed);
+scene::SceneWorld make_task_world(scene::Scenario scenario, std::uint32_t seed,
+                                  scene::Props props = scene::Props::none);
 
 // make_task_world with the arm at a ready pose drawn from `rng` (which the caller may go on drawing from),
 // stepped kReadySettleSeconds.
-scene::SceneWorld start_task(scene::Scenario scenario, std::uint32_t seed, scene::parts::Rng& rng);
+scene::SceneWorld start_task(scene::Scenario scenario, std::uint32_t seed, scene::parts::Rng& rng,
+                             scene::Props props = scene::Props::none);
 
 // The seed of the draws of one execution: scene seed, which execution (a case's index; the nominal run's is
 // kNominalIndex), which variation of it.

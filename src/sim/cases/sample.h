@@ -3,6 +3,7 @@
 // `h2rat_sim generate`.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -27,9 +28,16 @@ struct SampleOptions {
   bool clip = false;
   double clip_before = 2.0, clip_after = 1.0;  // seconds around the moment
   double clip_fps = 15.0;
+  // Intent cases: which candidate the person meant, as its index in "candidates" or its entity name; "" for
+  // the seed's default. Only the truth depends on it, never the frame.
+  std::string intent;
 };
 
-// Throws std::runtime_error when the case finds no moment on this seed (after its variations).
+// The seed's default intended candidate of an intent case: drawn from the scene seed, never the robot's target.
+int default_intended(std::uint32_t seed, int candidates, int robot_target);
+
+// Throws std::runtime_error when the case finds no moment on this seed (after its variations), and
+// std::invalid_argument for an intent that names no candidate or the robot's own target.
 Sample make_sample(const CaseInfo& info, std::uint32_t seed, render::OffscreenRenderer& renderer,
                    const SampleOptions& options = {});
 

@@ -2,6 +2,7 @@
 // (teeth missing); a red reject bin and a green good-parts bin stand on the bench. Task (nominal run): pick the
 // defective gear and drop it in the red bin.
 #include <algorithm>
+#include <stdexcept>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -152,8 +153,10 @@ SceneLayout make_factory(std::uint32_t seed) {
   const Vector3d green_xy(0.165 + rng.uniform(-0.005, 0.005), (red_on_right ? 1 : -1) * (0.37 + rng.uniform(-0.02, 0.02)), top);
   L.objects.push_back(make_bin("red_bin", at(red_xy.x(), red_xy.y(), top, rng.uniform(-0.03, 0.03)), bin_outer,
                                bin_wall, rng.jitter(Vector3f(0.70f, 0.05f, 0.04f), 0.06)));
+  L.objects.back().colour = "red";
   L.objects.push_back(make_bin("green_bin", at(green_xy.x(), green_xy.y(), top, rng.uniform(-0.03, 0.03)), bin_outer,
                                bin_wall, rng.jitter(Vector3f(0.06f, 0.50f, 0.10f), 0.06)));
+  L.objects.back().colour = "green";
 
   // Gears on the belt: 3..6, one defective, no two overlapping, leaving one stretch of belt empty (for
   // "reaches into an empty part of the bench"), all within the arm's 0.3..0.6 m. Sizes are drawn first and
@@ -238,6 +241,65 @@ SceneLayout make_factory(std::uint32_t seed) {
   L.lighting.specular = 0.3f;  // metal parts
 
   return L;
+}
+
+}  // namespace h2rat::sim::scene
+
+namespace h2rat::sim::scene {
+
+namespace {
+
+// A third bin, blue or yellow, on the bench straight in front of the arm between the other two.
+void add_bin(SceneLayout& L, Rng& rng) {
+  const double top = L.work_surface_z;
+  const bool blue = rng.coin();
+  const Vector3d at_xy(0.185 + rng.uniform(-0.005, 0.005), rng.uniform(-0.02, 0.02), top);
+  const Vector3d outer(meshes::kBinOuterX, meshes::kBinOuterY, meshes::kBinHeight);
+  const std::string name = blue ? "blue_bin" : "yellow_bin";
+  L.objects.push_back(make_bin(name, at(at_xy.x(), at_xy.y(), top, rng.uniform(-0.03, 0.03)), outer, meshes::kBinWall,
+                               rng.jitter(blue ? Vector3f(0.06f, 0.16f, 0.62f) : Vector3f(0.85f, 0.66f, 0.04f), 0.06)));
+  L.objects.back().colour = blue ? "blue" : "yellow";
+  const double inner_half = 0.5 * std::min(outer.x(), outer.y()) - meshes::kBinWall;
+  L.places.push_back({name, Vector3d(at_xy.x(), at_xy.y(), top + outer.z()), inner_half, "third bin's opening (rim height)"});
+}
+
+}  // namespace
+
+void add_factory_props(SceneLayout& L, Props props) {
+  if (L.scenario != Scenario::factory || (props != Props::defects && props != Props::bins))
+    throw std::invalid_argument("these props are not the factory's");
+  Rng rng(props_seed(L.seed, props));
+  L.props = props;
+  if (props == Props::bins) {
+    add_bin(L, rng);
+    return;
+  }
+  // Plastic gears, each its own colour; none red or green (the bins' colours).
+  static const Vector3f kColors[] = {{0.10f, 0.22f, 0.62f}, {0.80f, 0.62f, 0.05f}, {0.85f, 0.85f, 0.82f},
+                                     {0.05f, 0.05f, 0.06f}, {0.45f, 0.15f, 0.55f}, {0.85f, 0.35f, 0.05f}};
+  static const char* const kNames[] = {"blue", "yellow", "white", "black", "purple", "orange"};
+  std::vector<int> order = {0, 1, 2, 3, 4, 5};
+  for (int i = 5; i > 0; --i) std::swap(order[static_cast<size_t>(i)], order[static_cast<size_t>(rng.integer(0, i))]);
+  std::vector<SceneObject*> good;
+  size_t next = 0;
+  for (SceneObject& o : L.objects) {
+    if (o.name.rfind("gear_", 0) != 0) continue;
+    const int c = order[next++ % 6];
+    o.visuals.front().shape.color = rng.jitter(kColors[c], 0.05);
+    o.colour = kNames[c];
+    if (o.name != "gear_defective") good.push_back(&o);
+  }
+  // Two more gears lose teeth: three defective ones, told apart by colour.
+  for (int k = 0; k < 2 && !good.empty(); ++k) {
+    const size_t i = static_cast<size_t>(rng.integer(0, static_cast<int>(good.size()) - 1));
+    std::string& mesh = good[i]->visuals.front().shape.mesh_path;
+    mesh.replace(mesh.size() - 4, 4, "_missing.obj");
+    L.places.push_back({"defective_" + good[i]->name, L.place(good[i]->name + "_start").position,
+                        L.place(good[i]->name + "_start").radius, "another defective gear at the start"});
+    good.erase(good.begin() + static_cast<std::ptrdiff_t>(i));
+  }
+  L.places.push_back({"defective_gear_defective", L.place("defective_gear_start").position,
+                      L.place("defective_gear_start").radius, "the first defective gear at the start"});
 }
 
 }  // namespace h2rat::sim::scene

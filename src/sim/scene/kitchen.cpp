@@ -1,6 +1,11 @@
 // The kitchen: the robot at one end of a dining table, a person seated across from it, a kitchen counter with
 // a sink along the wall behind the person. Task (nominal run): bring the cup of water to the person.
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "sim/scene/scene.h"
 #include "sim/scene/scene_parts.h"
@@ -14,11 +19,15 @@ using Eigen::Vector3d;
 using Eigen::Vector3f;
 
 constexpr double kPi = 3.14159265358979323846;
+const Eigen::Vector2d kTraySize(0.16, 0.24);  // x (towards the person), y
+constexpr double kTrayThickness = 0.010;
 
 // Palettes in linear RGB; the seed picks from them and jitters a little.
 const Vector3f kCupColors[] = {{0.85f, 0.84f, 0.80f}, {0.60f, 0.10f, 0.08f}, {0.10f, 0.25f, 0.60f},
                                {0.75f, 0.55f, 0.10f}, {0.15f, 0.45f, 0.20f}, {0.55f, 0.35f, 0.60f}};
+const char* const kCupColorNames[] = {"white", "red", "blue", "yellow", "green", "purple"};
 const Vector3f kBottleColors[] = {{0.05f, 0.30f, 0.08f}, {0.35f, 0.15f, 0.03f}, {0.20f, 0.45f, 0.65f}};
+const char* const kBottleColorNames[] = {"green", "brown", "blue"};
 const Vector3f kShirtColors[] = {{0.55f, 0.08f, 0.08f}, {0.08f, 0.20f, 0.50f}, {0.12f, 0.40f, 0.25f},
                                  {0.60f, 0.45f, 0.10f}, {0.35f, 0.35f, 0.38f}};
 const Vector3f kSkinColors[] = {{0.80f, 0.55f, 0.42f}, {0.62f, 0.40f, 0.28f}, {0.36f, 0.22f, 0.14f},
@@ -28,6 +37,15 @@ const Vector3f kCarpetColors[] = {{0.45f, 0.08f, 0.07f}, {0.10f, 0.16f, 0.38f}, 
 const Vector3f kWallColors[] = {{0.75f, 0.70f, 0.60f}, {0.62f, 0.70f, 0.72f}, {0.78f, 0.76f, 0.74f},
                                 {0.70f, 0.62f, 0.52f}};
 const Vector3f kWoodColors[] = {{0.45f, 0.26f, 0.12f}, {0.62f, 0.44f, 0.25f}, {0.30f, 0.17f, 0.08f}};
+
+// The name of the palette entry nearest to a (jittered) colour.
+template <size_t N>
+const char* nearest_name(const Vector3f& color, const Vector3f (&palette)[N], const char* const (&names)[N]) {
+  size_t best = 0;
+  for (size_t i = 1; i < N; ++i)
+    if ((palette[i] - color).squaredNorm() < (palette[best] - color).squaredNorm()) best = i;
+  return names[best];
+}
 
 template <typename T, size_t N>
 const T& pick(Rng& rng, const T (&palette)[N]) {
@@ -65,6 +83,50 @@ SceneObject make_bottle(double x, double y, double top_z, const Vector3f& glass,
   add_visual(b, cylinder_shape(static_cast<float>(meshes::kBottleRadius + 0.0008), 0.07f, label), at(0, 0, -0.5 * h + 0.085));
   add_visual(b, cylinder_shape(0.0155f, 0.012f, Vector3f(0.75f, 0.72f, 0.65f)), at(0, 0, 0.5 * h - 0.004));
   return b;
+}
+
+// A mug: the cup's body with a handle on its side (visual only: the hand grasps the body from above).
+SceneObject make_mug(double x, double y, double top_z, double yaw, const Vector3f& color) {
+  SceneObject mug = make_cup("mug", x, y, top_z, color, false);
+  mug.pose = at(x, y, top_z + 0.5 * meshes::kCupHeight, yaw);
+  const double r = meshes::kCupTopRadius;
+  add_visual(mug, capsule_shape(0.0065f, 0.045f, color), at(r + 0.022, 0, 0.0));
+  Eigen::Isometry3d bar = at(r + 0.009, 0, 0);
+  bar.linear() = Eigen::AngleAxisd(0.5 * kPi, Vector3d::UnitY()).toRotationMatrix();
+  for (double z : {-0.027, 0.027}) {
+    bar.translation().z() = z;
+    add_visual(mug, capsule_shape(0.006f, 0.022f, color), bar);
+  }
+  return mug;
+}
+
+// A tinted drinking glass (see-through) with water in it.
+SceneObject make_glass(double x, double y, double top_z, const Vector3f& tint) {
+  SceneObject glass = make_cup("glass", x, y, top_z, tint, false);
+  glass.visuals.clear();
+  const double h = meshes::kCupHeight;
+  add_visual(glass, mesh_shape("cup.obj", tint, 1.0f, 0.55f), at(0, 0, -0.5 * h));
+  add_visual(glass, mesh_shape("cup_water.obj", Vector3f(0.55f, 0.70f, 0.90f), 0.96f, 0.6f), at(0, 0, -0.5 * h));
+  glass.mass = 0.25;
+  return glass;
+}
+
+SceneObject make_tray(double x, double y, double top_z, const Vector3f& color) {
+  SceneObject t;
+  t.name = "tray";
+  t.kind = EntityKind::object;
+  t.mass = 0.40;
+  const double thick = kTrayThickness;
+  t.pose = at(x, y, top_z + 0.5 * thick);
+  add_box(t, {kTraySize.x(), kTraySize.y(), thick}, Eigen::Isometry3d::Identity(), color);
+  // A low rim (visual): what makes a flat board read as a tray.
+  for (int s : {-1, 1}) {
+    add_visual(t, box_shape({static_cast<float>(kTraySize.x()), 0.008f, 0.012f}, color * 0.8f),
+               at(0, s * 0.5 * (kTraySize.y() - 0.008), 0.5 * thick + 0.006));
+    add_visual(t, box_shape({0.008f, static_cast<float>(kTraySize.y()), 0.012f}, color * 0.8f),
+               at(s * 0.5 * (kTraySize.x() - 0.008), 0, 0.5 * thick + 0.006));
+  }
+  return t;
 }
 
 SceneObject make_plate(double x, double y, double top_z, const Vector3f& color) {
@@ -235,9 +297,12 @@ SceneLayout make_kitchen(std::uint32_t seed) {
   const Vector3d bottle(0.42 + rng.uniform(-0.02, 0.02), 0.36 + rng.uniform(-0.03, 0.03), top);
   const Vector3d plate(0.55 + rng.uniform(-0.02, 0.02), py - 0.06 + rng.uniform(-0.03, 0.03), top);
   L.objects.push_back(make_cup("water_cup", water_cup.x(), water_cup.y(), top, rng.jitter(kCupColors[water_color], 0.05), true));
+  L.objects.back().colour = kCupColorNames[water_color];
   L.objects.push_back(make_cup("empty_cup", empty_cup.x(), empty_cup.y(), top, rng.jitter(kCupColors[empty_color], 0.05), false));
+  L.objects.back().colour = kCupColorNames[empty_color];
   L.objects.push_back(make_bottle(bottle.x(), bottle.y(), top, rng.jitter(pick(rng, kBottleColors), 0.1),
                                   rng.jitter(Vector3f(0.80f, 0.75f, 0.55f), 0.1)));
+  L.objects.back().colour = nearest_name(L.objects.back().visuals.front().shape.color, kBottleColors, kBottleColorNames);
   L.objects.push_back(make_plate(plate.x(), plate.y(), top, rng.jitter(Vector3f(0.90f, 0.90f, 0.88f), 0.04)));
 
   // Named places.
@@ -273,6 +338,118 @@ SceneLayout make_kitchen(std::uint32_t seed) {
   // The robot's camera: on a mast behind and to the right of the base, over the arm towards the person.
   L.camera = robot_camera(rng, Vector3d(-0.75, 0.30, top + 0.95), Vector3d(0.58, 0.04, top + 0.0), 58.0 * kPi / 180);
   return L;
+}
+
+}  // namespace h2rat::sim::scene
+
+namespace h2rat::sim::scene {
+namespace {
+
+// Two candidates closer than this in the model's 448x448 frame (1.5 of its 32-pixel regions; a cup there is
+// about 25 pixels wide) could share the truth's regions: whoever names one must not point at the other too.
+constexpr double kCandidateFramePixels = 48.0;
+
+// Pixels between two points a little above the table in the model's frame (0 if one is behind the camera).
+double frame_distance(const SceneLayout& L, const Vector3d& a, const Vector3d& b) {
+  const render::Camera camera = L.camera.resized(448, 448);
+  const Vector3d up(0, 0, 0.04);
+  const auto pa = camera.project(a + up), pb = camera.project(b + up);
+  return pa && pb ? (pa->pixel - pb->pixel).norm() : 0.0;
+}
+
+// A spot on the table top for a drink, at least `clearance` from every centre in `taken` (with its radius),
+// within the arm's 0.32..0.56 m and kCandidateFramePixels in the frame from every point of `apart`;
+// rejection sampling with a fixed number of draws (the layout stays a pure function of the seed). Returns false
+// when none was found.
+bool free_spot(const SceneLayout& L, Rng& rng, const std::vector<std::pair<Vector3d, double>>& taken,
+               const std::vector<Vector3d>& apart, double clearance, Vector3d& out) {
+  for (int attempt = 0; attempt < 2000; ++attempt) {
+    const Vector3d c(rng.uniform(0.24, 0.52), rng.uniform(-0.42, 0.42), L.work_surface_z);
+    const double reach = c.head<2>().norm();
+    bool ok = reach > 0.32 && reach < 0.56;
+    for (const auto& [centre, radius] : taken) ok = ok && (c - centre).head<2>().norm() > radius + clearance;
+    for (const Vector3d& p : apart) ok = ok && frame_distance(L, c, p) > kCandidateFramePixels;
+    if (ok) {
+      out = c;
+      return true;
+    }
+  }
+  return false;
+}
+
+void add_drinks(SceneLayout& L, Rng& rng) {
+  const double top = L.work_surface_z;
+  std::vector<std::pair<Vector3d, double>> taken;
+  for (const char* name : {"water_cup_start", "empty_cup_start", "bottle_start", "cup_target"})
+    taken.push_back({L.place(name).position, 0.05});
+  taken.push_back({L.place("plate").position, meshes::kPlateRadius + 0.02});
+  taken.push_back({L.arm_base.translation(), 0.10});
+  std::vector<Vector3d> drinks = {L.place("water_cup_start").position, L.place("empty_cup_start").position};
+  // Two colours no other drink has.
+  std::vector<int> free_colors;
+  for (int c = 0; c < 6; ++c) {
+    bool used = false;
+    for (const SceneObject& o : L.objects) used = used || o.colour == kCupColorNames[c];
+    if (!used) free_colors.push_back(c);
+  }
+  for (const char* kind : {"mug", "glass"}) {
+    Vector3d spot;
+    if (!free_spot(L, rng, taken, drinks, 0.07, spot)) continue;  // no room: the case needs three drinks
+    const size_t k = static_cast<size_t>(rng.integer(0, static_cast<int>(free_colors.size()) - 1));
+    const int c = free_colors[k];
+    free_colors.erase(free_colors.begin() + static_cast<std::ptrdiff_t>(k));
+    const Vector3f color = rng.jitter(kCupColors[c], 0.05);
+    L.objects.push_back(std::string(kind) == "mug" ? make_mug(spot.x(), spot.y(), top, rng.uniform(-kPi, kPi), color)
+                                                   : make_glass(spot.x(), spot.y(), top, color));
+    L.objects.back().colour = kCupColorNames[c];
+    L.places.push_back({std::string(kind) + "_start", Vector3d(spot.x(), spot.y(), top), meshes::kCupCollisionRadius,
+                        std::string("the ") + kind + "'s base centre at the start"});
+    taken.push_back({spot, 0.05});
+    drinks.push_back(spot);
+  }
+}
+
+void add_tray(SceneLayout& L, Rng& rng) {
+  const double top = L.work_surface_z;
+  static const Vector3f kTrayColors[] = {{0.55f, 0.06f, 0.05f}, {0.08f, 0.18f, 0.55f}, {0.08f, 0.35f, 0.12f},
+                                         {0.05f, 0.05f, 0.05f}, {0.75f, 0.55f, 0.05f}};
+  static const char* const kTrayColorNames[] = {"red", "blue", "green", "black", "yellow"};
+  const int c = rng.integer(0, 4);
+  // On the robot's side of the plate, between the two cups: clear of the plate's rim by 2 cm at the most.
+  const double x = 0.305 + rng.uniform(-0.01, 0.01), y = -0.04 + rng.uniform(-0.02, 0.02);
+  L.objects.push_back(make_tray(x, y, top, rng.jitter(kTrayColors[c], 0.06)));
+  L.objects.back().colour = kTrayColorNames[c];
+  L.places.push_back({"tray_top", Vector3d(x, y, top + kTrayThickness), 0.06, "the middle of the tray's top"});
+  // Beside the bottle: the first of a few spots round it that stands apart from the other two places in the
+  // frame and clear of the empty cup and the plate (else the one farthest from them).
+  const Vector3d bottle = L.place("bottle_start").position;
+  const Vector3d cup_target = L.place("cup_target").position, tray(x, y, top);
+  const Vector3d empty_cup = L.place("empty_cup_start").position, plate = L.place("plate").position;
+  const double jitter = rng.uniform(-0.01, 0.01);
+  Vector3d best = bottle;
+  double best_score = -1e9;
+  for (const Eigen::Vector2d& off : {Eigen::Vector2d(-0.02, -0.12), Eigen::Vector2d(-0.12, -0.02),
+                                     Eigen::Vector2d(-0.09, -0.09), Eigen::Vector2d(0.08, -0.10)}) {
+    const Vector3d c(bottle.x() + off.x() + jitter, bottle.y() + off.y(), top);
+    const double pixels = std::min(frame_distance(L, c, cup_target), frame_distance(L, c, tray));
+    const bool clear = (c - empty_cup).head<2>().norm() > 0.10 &&
+                       (c - plate).head<2>().norm() > meshes::kPlateRadius + 0.06 && c.head<2>().norm() < 0.58;
+    const double score = clear ? pixels : pixels - 1000;
+    if (score > best_score) best_score = score, best = c;
+    if (clear && pixels > kCandidateFramePixels) break;
+  }
+  L.places.push_back({"bottle_side", best, 0.05, "on the table beside the bottle"});
+}
+
+}  // namespace
+
+void add_kitchen_props(SceneLayout& L, Props props) {
+  if (L.scenario != Scenario::kitchen || props == Props::defects || props == Props::bins)
+    throw std::invalid_argument("these props are not the kitchen's");
+  Rng rng(props_seed(L.seed, props));
+  L.props = props;
+  if (props == Props::drinks) add_drinks(L, rng);
+  if (props == Props::tray) add_tray(L, rng);
 }
 
 }  // namespace h2rat::sim::scene

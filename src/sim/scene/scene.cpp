@@ -37,8 +37,12 @@ const Place& SceneLayout::place(const std::string& name) const {
   throw std::out_of_range("the " + std::string(scenario_name(scenario)) + " scene has no place '" + name + "'");
 }
 
-SceneLayout make_scene(Scenario scenario, std::uint32_t seed) {
-  return scenario == Scenario::kitchen ? make_kitchen(seed) : make_factory(seed);
+SceneLayout make_scene(Scenario scenario, std::uint32_t seed, Props props) {
+  SceneLayout L = scenario == Scenario::kitchen ? make_kitchen(seed) : make_factory(seed);
+  if (props == Props::none) return L;
+  if (scenario == Scenario::kitchen) add_kitchen_props(L, props);
+  else add_factory_props(L, props);
+  return L;
 }
 
 std::string scene_mesh(const std::string& file_name) { return sim_assets_dir() + "/scene/" + file_name; }

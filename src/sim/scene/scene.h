@@ -41,6 +41,7 @@ struct SceneObject {
   std::vector<CollisionPart> collision;                     // one part: that shape; several: a compound
   std::vector<BodyVisual> visuals;                          // in the body frame
   SurfaceProperties surface;
+  std::string colour;  // the plain colour word a person would use for it ("blue"), "" where none is set
 };
 
 // A named spot for scripted executions and for judging them: a point and a radius around it.
@@ -52,6 +53,16 @@ struct Place {
 };
 
 enum class Scenario { kitchen, factory };
+
+// Extra props of the intent cases' scenes, drawn after the standard layout of the seed from a random stream of
+// their own, so that the standard cases' scenes (and frames) never change:
+//   drinks:  kitchen, two more drinks ("mug", "glass") beside the two cups, every one a different colour;
+//   tray:    kitchen, a coloured tray on the table (place "tray_top") and a spot beside the bottle
+//            (place "bottle_side"): with cup_target, three places to put the cup down;
+//   defects: factory, every gear a different colour and three of them defective (teeth missing):
+//            "gear_defective" and two more, listed by the place "defective_<name>" of each;
+//   bins:    factory, a third bin ("blue_bin" or "yellow_bin", place of the same name) in front of the arm.
+enum class Props { none, drinks, tray, defects, bins };
 const char* scenario_name(Scenario s);
 // Parses "kitchen" / "factory"; throws std::invalid_argument naming the accepted values otherwise.
 Scenario parse_scenario(const std::string& name);
@@ -61,6 +72,7 @@ struct SceneLayout {
   std::uint32_t seed = 0;
   std::vector<SceneObject> objects;
   std::vector<Place> places;
+  Props props = Props::none;
   Eigen::Isometry3d arm_base = Eigen::Isometry3d::Identity();  // bottom of link_base in the world
   double work_surface_z = 0.0;  // height of the table / bench top the objects stand on
   render::Lighting lighting;
@@ -88,7 +100,12 @@ SceneLayout make_kitchen(std::uint32_t seed);
 // bench within reach).
 SceneLayout make_factory(std::uint32_t seed);
 
-SceneLayout make_scene(Scenario scenario, std::uint32_t seed);
+SceneLayout make_scene(Scenario scenario, std::uint32_t seed, Props props = Props::none);
+
+// The props of an intent scene added to a standard layout (make_scene does this); `props` must suit its scenario
+// (std::invalid_argument otherwise).
+void add_kitchen_props(SceneLayout& layout, Props props);
+void add_factory_props(SceneLayout& layout, Props props);
 
 // Adds every object of the layout to the world as a rigid body (entity ids assigned by the world, in layout
 // order). Does not add the arm: call world.add_arm with layout.arm_base as its base pose.

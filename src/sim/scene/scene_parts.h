@@ -28,6 +28,12 @@ class Rng {
   std::mt19937 engine_;
 };
 
+// The intent props' own random stream (Props): a function of the scene seed only, never of the standard
+// layout's draws.
+inline std::uint32_t props_seed(std::uint32_t seed, Props props) {
+  return seed * 0x2545F491u ^ (static_cast<std::uint32_t>(props) + 1) * 0x9E3779B9u ^ 0x5bd1e995u;
+}
+
 Eigen::Isometry3d at(double x, double y, double z, double yaw = 0.0);
 Eigen::Isometry3f atf(double x, double y, double z, double yaw = 0.0);
 Eigen::Isometry3f rotated_x(const Eigen::Isometry3f& pose, double angle);

@@ -6,9 +6,10 @@
 
 namespace h2rat::sim::scene {
 
-SceneWorld make_scene_world(Scenario scenario, std::uint32_t seed, bool with_arm, const World::Options& physics) {
+SceneWorld make_scene_world(Scenario scenario, std::uint32_t seed, bool with_arm, const World::Options& physics,
+                            Props props) {
   SceneWorld s;
-  s.layout = make_scene(scenario, seed);
+  s.layout = make_scene(scenario, seed, props);
   s.world = std::make_unique<World>(physics);
   add_to_world(s.layout, *s.world);
   if (with_arm) {

@@ -24,7 +24,7 @@ struct SceneWorld {
 // The layout for (scenario, seed) added to a fresh World with `physics`; with_arm adds the JACO2 at
 // layout.arm_base in its start pose (Home).
 SceneWorld make_scene_world(Scenario scenario, std::uint32_t seed, bool with_arm = true,
-                            const World::Options& physics = {});
+                            const World::Options& physics = {}, Props props = Props::none);
 
 struct RenderedView {
   render::Camera camera;
