@@ -76,13 +76,14 @@ struct Conv::Impl {
   dnnl::matmul matmul;
   memory::desc src_md, weights_md, dst_md;
   memory packed_filters;  // tile blocks: U in the matmul's own layout
-  std::vector<float> plain_filters;  // tile blocks with our own products: U as [point][in][out]
+  std::vector<float> plain_filters;  // tile blocks with our own products: U per point in column panels
   size_t scratchpad_bytes = 0;
 
   struct Thread {
     float* v = nullptr;  // tile blocks: this thread's transformed inputs
     float* u = nullptr;  // channel blocks: this thread's transformed filters
     float* m = nullptr;  // the products
+    float* scratch = nullptr;  // our own products: the packed copies
     dnnl::stream stream;
     memory src, weights, dst, scratchpad;
     dnnl_exec_arg_t args[4];
@@ -143,6 +144,9 @@ struct Conv::Impl {
     scratchpad_bytes = pd.scratchpad_desc().get_size();
     matmul = dnnl::matmul(pd);
     matmul_impl = pd.impl_info_str();
+    if (own_products())  // ours need only room for packed copies, rounded to a cache line per thread
+      scratchpad_bytes = (sizeof(float) * products_scratch_floats(block_tiles, in_channels, block_channels,
+                                                                  schedule == Schedule::tile_blocks) + 63) / 64 * 64;
   }
   std::string matmul_impl;
   bool own_products() const { return kernels->products != nullptr && block_channels % 8 == 0; }
@@ -155,8 +159,11 @@ struct Conv::Impl {
                                       static_cast<size_t>(out_channels),
                                       plain.data() + static_cast<size_t>(c) * out_channels,
                                       static_cast<size_t>(in_channels) * out_channels, out_channels});
-    if (own_products()) {
-      plain_filters = std::move(plain);
+    if (own_products()) {  // each point's U in our kernel's column panels
+      plain_filters.resize(plain.size());
+      const size_t per_point = static_cast<size_t>(in_channels) * out_channels;
+      for (int p = 0; p < kPoints; ++p)
+        pack_products_b(plain.data() + p * per_point, in_channels, out_channels, plain_filters.data() + p * per_point);
       return;
     }
     const memory::desc plain_md({kPoints, in_channels, out_channels}, dt::f32, tag::abc);
@@ -184,7 +191,7 @@ struct Conv::Impl {
     if (own_products()) {
       const bool kept = schedule == Schedule::tile_blocks;
       kernels->products(TileProducts{block_tiles, in_channels, block_channels, kept ? t.v : shared_v, v_stride(),
-                                     kept ? plain_filters.data() : t.u, u_stride(), t.m, m_stride()});
+                                     kept ? plain_filters.data() : t.u, u_stride(), kept, t.m, m_stride(), t.scratch});
       return true;
     }
     return dnnl_primitive_execute(matmul.get(), t.stream.get(), 4, t.args) == dnnl_success;
@@ -272,7 +279,10 @@ void Conv::bind(const Workspace& w) {
       t.u = Impl::placed(base, 0);
       t.m = Impl::placed(t.u + m.u_floats(), Impl::half_pixel(m.out_channels));
     }
-    if (m.own_products()) continue;  // no oneDNN call: the pointers are all it needs
+    if (m.own_products()) {  // no oneDNN call: the pointers are all it needs
+      t.scratch = reinterpret_cast<float*>(w.thread_scratchpad.at(i));
+      continue;
+    }
     t.src = kept ? memory(m.src_md, m.engine, t.v) : shared_src;
     t.weights = kept ? m.packed_filters : memory(m.weights_md, m.engine, t.u);
     t.dst = memory(m.dst_md, m.engine, t.m);

@@ -85,6 +85,19 @@ const Kernels* winograd_kernels(KernelChoice choice) noexcept {
   return nullptr;
 }
 
+void pack_products_b(const float* b, int inner, int cols, float* out) noexcept {
+  for (int j0 = 0; j0 < cols; j0 += 16) {
+    const int width = cols - j0 >= 16 ? 16 : cols - j0;
+    float* panel = out + static_cast<size_t>(j0) * inner;
+    for (int k = 0; k < inner; ++k)
+      for (int j = 0; j < width; ++j) panel[static_cast<size_t>(k) * width + j] = b[static_cast<size_t>(k) * cols + j0 + j];
+  }
+}
+
+size_t products_scratch_floats(int rows, int inner, int cols, bool b_packed) noexcept {
+  return static_cast<size_t>(rows) * inner + (b_packed ? 0 : static_cast<size_t>(inner) * cols) + 32;
+}
+
 void run_input_tile(const Kernels& k, InputTile a) noexcept {
   const int whole = a.n / k.lanes * k.lanes;
   if (whole > 0) {

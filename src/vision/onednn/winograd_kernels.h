@@ -59,17 +59,26 @@ struct FilterTaps {
 };
 
 // The 36 tile products of a block: for every point p, C_p = A_p B_p with A_p rows x inner, B_p inner x cols and
-// C_p rows x cols, all row-major (A's rows `inner` apart, B's and C's `cols` apart), the points a_point /
-// b_point / c_point floats apart. cols must be a multiple of 8.
+// C_p rows x cols, A and C row-major (A's rows `inner` apart, C's `cols`), the points a_point / b_point /
+// c_point floats apart. B is row-major (`cols` apart) or, with b_packed, in column panels (pack_products_b).
+// cols must be a multiple of 8. scratch: products_scratch_floats() floats, 64-byte aligned, for the packed
+// copies of A (and of B when it is not packed).
 struct TileProducts {
   int rows, inner, cols;
   const float* a;
   size_t a_point;
   const float* b;
   size_t b_point;
+  bool b_packed;
   float* c;
   size_t c_point;
+  float* scratch;
 };
+
+// One point's B (inner x cols, row-major) in column panels: 16 columns at a time (the last 8 where cols is
+// an odd multiple of 8), each panel inner x width contiguous, panel j0 at j0 * inner.
+void pack_products_b(const float* b, int inner, int cols, float* out) noexcept;
+size_t products_scratch_floats(int rows, int inner, int cols, bool b_packed) noexcept;
 
 struct Kernels {
   const char* name;  // "generic", "avx2", "avx512"
