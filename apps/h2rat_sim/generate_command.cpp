@@ -1,5 +1,8 @@
-// h2rat_sim generate --out DIR --per-case N --seed S [--workers 2]
+// h2rat_sim generate --out DIR --per-case N --seed S [--workers 2] [--with-intent] [--case ID ...]
 // Writes a dataset in docs/dataset-format.md's layout: frames/<id>.png, truth/<id>.json, index.jsonl.
+// With --with-intent (or an intent case named by --case) also the intent cases: one frame per (case, seed)
+// and one sample per candidate the robot is not going for, each with its own truth (<id>-i<K>), all sharing
+// the frame; truth/<id>.intents lists them and marks the job complete.
 // Sample k of every case uses scene seed S + k; the split is by that seed (odd k: test), never by frame.
 // Worker processes (fork, each with its own OSMesa context and worlds) take the next unclaimed sample from a
 // counter in shared memory: the cases' costs differ, and a fixed share (every W-th sample) gave one worker all
@@ -38,6 +41,7 @@ struct GenerateArgs {
   int per_case = 0;
   long long seed = 0;
   int workers = 2;
+  bool with_intent = false;
   std::vector<std::string> only;
 };
 
@@ -45,26 +49,44 @@ struct Job {
   const cases::CaseInfo* info;
   std::uint32_t seed;
   bool test;
-  std::string id;
+  std::string id;  // the frame's; an intent job's samples are <id>-i<K>
 };
 
 std::vector<Job> jobs_for(const GenerateArgs& a) {
+  std::vector<const cases::CaseInfo*> chosen;
+  auto named = [&](const std::string& id) { return std::find(a.only.begin(), a.only.end(), id) != a.only.end(); };
+  for (const cases::CaseInfo& c : cases::all_cases())
+    if (a.only.empty() || named(c.id)) chosen.push_back(&c);
+  for (const cases::CaseInfo& c : cases::intent_cases())
+    if ((a.with_intent && a.only.empty()) || named(c.id)) chosen.push_back(&c);
   std::vector<Job> jobs;
   for (int k = 0; k < a.per_case; ++k) {
-    for (const cases::CaseInfo& c : cases::all_cases()) {
-      if (!a.only.empty() && std::find(a.only.begin(), a.only.end(), c.id) == a.only.end()) continue;
+    for (const cases::CaseInfo* c : chosen) {
       const auto seed = static_cast<std::uint32_t>(a.seed + k);
       char id[64];
-      std::snprintf(id, sizeof id, "%s-%010u", c.id.c_str(), seed);
-      jobs.push_back({&c, seed, k % 2 == 1, id});
+      std::snprintf(id, sizeof id, "%s-%010u", c->id.c_str(), seed);
+      jobs.push_back({c, seed, k % 2 == 1, id});
     }
   }
   return jobs;
 }
 
+fs::path intents_file(const fs::path& dir, const Job& j) { return dir / "truth" / (j.id + ".intents"); }
+
 bool complete(const fs::path& dir, const Job& j) {
-  return fs::exists(dir / "truth" / (j.id + ".json")) && fs::exists(dir / "frames" / (j.id + ".png"));
+  if (!fs::exists(dir / "frames" / (j.id + ".png"))) return false;
+  return fs::exists(j.info->intent() ? intents_file(dir, j) : dir / "truth" / (j.id + ".json"));
 }
+
+// The candidates an intent job wrote samples for (its .intents file), in order.
+std::vector<int> written_intents(const fs::path& dir, const Job& j) {
+  std::vector<int> out;
+  std::ifstream f(intents_file(dir, j));
+  for (int k; f >> k;) out.push_back(k);
+  return out;
+}
+
+std::string intent_sample_id(const Job& j, int k) { return j.id + "-i" + std::to_string(k); }
 
 bool write_atomic(const fs::path& path, const std::string& data) {
   const fs::path tmp = path.string() + ".tmp";
@@ -90,6 +112,28 @@ JobCounter* make_shared_counter() {
   return p == MAP_FAILED ? nullptr : new (p) JobCounter;
 }
 
+// An intent job's samples: the case run once per candidate the robot is not going for (the same physics, so
+// the same frame, which is checked), each truth written, then the .intents list that completes the job.
+void write_intent_samples(const fs::path& dir, const Job& j, const cases::Sample& first,
+                          render::OffscreenRenderer& renderer) {
+  const int n = static_cast<int>(first.truth_json["candidates"].size());
+  const int robot = first.truth_json["robot_target"];
+  std::string list;
+  for (int k = 0; k < n; ++k) {
+    if (k == robot) continue;
+    cases::SampleOptions o;
+    o.intent = std::to_string(k);
+    cases::Sample s = cases::make_sample(*j.info, j.seed, renderer, o);
+    if (cv::norm(s.frame, first.frame, cv::NORM_INF) != 0)
+      throw std::runtime_error(j.id + ": the frame differs for --intent " + o.intent);
+    s.truth_json["split"] = j.test ? "test" : "train";
+    const fs::path truth = dir / "truth" / (intent_sample_id(j, k) + ".json");
+    if (!write_atomic(truth, s.truth_json.dump() + "\n")) throw std::runtime_error("cannot write " + truth.string());
+    list += std::to_string(k) + "\n";
+  }
+  if (!write_atomic(intents_file(dir, j), list)) throw std::runtime_error("cannot write " + intents_file(dir, j).string());
+}
+
 // One worker: claims jobs from `counter` until none is left; reports one byte per finished job ('+' done,
 // '!' failed) on `report`.
 int worker(const fs::path& dir, const std::vector<Job>& jobs, JobCounter& counter, int report) {
@@ -104,9 +148,13 @@ int worker(const fs::path& dir, const std::vector<Job>& jobs, JobCounter& counte
       cv::imencode(".png", s.frame, png);
       const fs::path frame = dir / "frames" / (j.id + ".png");
       if (!write_atomic(frame, std::string(png.begin(), png.end()))) throw std::runtime_error("cannot write " + frame.string());
-      s.truth_json["split"] = j.test ? "test" : "train";
-      const fs::path truth = dir / "truth" / (j.id + ".json");
-      if (!write_atomic(truth, s.truth_json.dump() + "\n")) throw std::runtime_error("cannot write " + truth.string());
+      if (j.info->intent()) {
+        write_intent_samples(dir, j, s, renderer);
+      } else {
+        s.truth_json["split"] = j.test ? "test" : "train";
+        const fs::path truth = dir / "truth" / (j.id + ".json");
+        if (!write_atomic(truth, s.truth_json.dump() + "\n")) throw std::runtime_error("cannot write " + truth.string());
+      }
     } catch (const std::exception& e) {
       status = '!';
       std::ofstream(dir / "failures.log", std::ios::app) << j.id << "\t" << e.what() << "\n";
@@ -132,12 +180,20 @@ int write_index(const fs::path& dir, const std::vector<Job>& jobs, long& written
   written = 0;
   for (const Job& j : jobs) {
     if (!complete(dir, j)) continue;
-    nlohmann::json line = {{"id", j.id}, {"case", j.info->id}, {"type", h2rat::type_name(j.info->type)},
-                           {"split", j.test ? "test" : "train"}, {"frame", "frames/" + j.id + ".png"},
-                           {"truth", "truth/" + j.id + ".json"}, {"scenario", scene::scenario_name(j.info->scenario)},
-                           {"seed", j.seed}};
-    index += line.dump() + "\n";
-    ++written;
+    std::vector<std::string> ids;
+    if (j.info->intent()) {
+      for (int k : written_intents(dir, j)) ids.push_back(intent_sample_id(j, k));
+    } else {
+      ids.push_back(j.id);
+    }
+    for (const std::string& id : ids) {
+      nlohmann::json line = {{"id", id}, {"case", j.info->id}, {"type", h2rat::type_name(j.info->type)},
+                             {"split", j.test ? "test" : "train"}, {"frame", "frames/" + j.id + ".png"},
+                             {"truth", "truth/" + id + ".json"}, {"scenario", scene::scenario_name(j.info->scenario)},
+                             {"seed", j.seed}};
+      index += line.dump() + "\n";
+      ++written;
+    }
   }
   return write_atomic(dir / "index.jsonl", index) ? 0 : 1;
 }
@@ -243,7 +299,10 @@ void add_generate(CLI::App& app, int& exit_code) {
   cmd->add_option("--per-case", args->per_case, "samples per case (sixteen cases)")->required();
   cmd->add_option("--seed", args->seed, "first scene seed; sample k uses seed + k")->required();
   cmd->add_option("--workers", args->workers, "worker processes (default 2: both cores)");
-  cmd->add_option("--case", args->only, "only these cases (repeatable)");
+  cmd->add_option("--case", args->only, "only these cases (repeatable; an intent case too)");
+  cmd->add_flag("--with-intent", args->with_intent,
+                "also the intent cases (K-I1 K-I2 F-I1 F-I2): one frame per seed, one sample per candidate the "
+                "robot is not going for");
   cmd->callback([args, &exit_code] { exit_code = run_generate(*args); });
 }
 

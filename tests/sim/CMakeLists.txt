@@ -17,3 +17,10 @@ add_test(NAME sim_generate
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_generate.py $<TARGET_FILE:h2rat_sim>
          WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
 set_tests_properties(sim_generate PROPERTIES LABELS sim TIMEOUT 600)
+
+# `h2rat_sim generate --with-intent`: one frame, one sample per candidate the robot is not going for; the
+# pairs' reminders (tools/reminders/intent.py) name the intended candidate in at least 90 % of them.
+add_test(NAME sim_intent_dataset
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_intent_dataset.py $<TARGET_FILE:h2rat_sim>
+         WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
+set_tests_properties(sim_intent_dataset PROPERTIES LABELS sim TIMEOUT 1200)

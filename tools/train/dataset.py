@@ -206,6 +206,34 @@ def _generator():
     return generate
 
 
+def _intent_generator():
+    sys.path.insert(0, os.path.join(TOOLS, "reminders"))
+    try:
+        import intent  # tools/reminders/intent.py
+    finally:
+        sys.path.pop(0)
+    return intent
+
+
+def is_intent_case(case_id: str) -> bool:
+    """The intent cases ("K-I1", ...): their reminders name the candidate the truth says was meant."""
+    return len(case_id) >= 3 and case_id[2] == "I"
+
+
+def _intent_truth(directory: str, sample: Sample) -> dict:
+    if sample.truth is None:
+        raise DatasetError(f"sample {sample.id}: an intent case needs a truth file with 'candidates'")
+    path = os.path.join(directory, sample.truth)
+    try:
+        with open(path, encoding="utf-8") as f:
+            obj = json.load(f)
+    except (OSError, json.JSONDecodeError) as e:
+        raise DatasetError(f"{path}: cannot read truth of sample {sample.id}: {e}") from None
+    if "candidates" not in obj or "intended" not in obj:
+        raise DatasetError(f"{path}: intent case {sample.case} without 'candidates' and 'intended'")
+    return obj
+
+
 def resolve_pairs(directory: str, samples: Sequence[Sample], per_sample: int = DEFAULT_PER_SAMPLE,
                   seed: int = DEFAULT_PAIR_SEED) -> List[Tuple[str, str, str]]:
     """The reminder-frame pairs of docs/dataset-format.md, rule by rule; deterministic for (data, seed)."""
@@ -225,6 +253,10 @@ def resolve_pairs(directory: str, samples: Sequence[Sample], per_sample: int = D
             rng = random.Random(f"h2rat-pairs:{seed}:{s.id}")
             chosen = rng.sample(range(len(pool)), min(per_sample, len(pool)))
             pairs += [(s.id, "tsv-case", pool[i]) for i in chosen]
+        elif is_intent_case(s.case):
+            rng = random.Random(f"h2rat-pairs:{seed}:{s.id}")
+            truth = _intent_truth(directory, s)
+            pairs += [(s.id, "intent-generator", r) for r in _intent_generator().intent_reminders(truth, rng, per_sample)]
         else:
             if generator is None:
                 generator = _generator()
