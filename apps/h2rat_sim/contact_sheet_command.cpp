@@ -1,7 +1,10 @@
 // h2rat_sim contact-sheet --out SHEET.png [--seeds 1,2] [--tile 256]
 // Every case on each seed at its reminder moment, side by side: the frame with the attention truth outlined
-// (yellow), the target boxes (cyan), and the case id, seed and type written on it. docs/images/contact-sheet.png
+// (yellow), the target boxes (cyan), and the case id, seed and type written on it. The intent cases follow,
+// each candidate outlined by the regions of its own map (grey; red: the robot's target, with "robot"), the
+// intended one (the seed's default) in yellow with "meant", and its name under the frame. docs/images/contact-sheet.png
 // is made with it, so that a person can check that each case reads as the catalogue (src/sim/cases/cases.h) says.
+#include <algorithm>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -22,6 +25,42 @@ struct SheetArgs {
   int tile = 256;
 };
 
+// The box of the regions at half a map's maximum or more, in tile pixels (empty when the map is all zero).
+cv::Rect region_box(const nlohmann::json& map, double k) {
+  double top = 0;
+  for (const auto& v : map) top = std::max(top, v.get<double>());
+  cv::Rect box;
+  for (int r = 0; r < cases::kGrid * cases::kGrid && top > 0; ++r) {
+    if (map[static_cast<size_t>(r)].get<double>() < 0.5 * top) continue;
+    const int side = cases::kFrameSize / cases::kGrid;
+    const cv::Rect cell(static_cast<int>((r % cases::kGrid) * side * k), static_cast<int>((r / cases::kGrid) * side * k),
+                        static_cast<int>(side * k), static_cast<int>(side * k));
+    box = box.area() ? (box | cell) : cell;
+  }
+  return box;
+}
+
+void outline_candidates(const nlohmann::json& truth, double k, cv::Mat& t) {
+  const int intended = truth["intended"], robot = truth["robot_target"];
+  const auto& candidates = truth["candidates"];
+  for (int i = 0; i < static_cast<int>(candidates.size()); ++i) {
+    const cv::Rect box = region_box(candidates[static_cast<size_t>(i)]["attention"], k);
+    if (!box.area()) continue;
+    const bool meant = i == intended, robots = i == robot;
+    const cv::Scalar colour = meant ? cv::Scalar(0, 255, 255) : robots ? cv::Scalar(0, 0, 255) : cv::Scalar(200, 200, 200);
+    cv::rectangle(t, box, colour, meant ? 2 : 1);
+    if (meant || robots)
+      cv::putText(t, meant ? "meant" : "robot", box.tl() + cv::Point(0, -3), cv::FONT_HERSHEY_SIMPLEX, 0.35, colour, 1,
+                  cv::LINE_AA);
+  }
+  const auto& c = candidates[static_cast<size_t>(intended)];
+  const std::string name = !c["description"].is_null() ? c["description"].get<std::string>()
+                                                         : c["colour"].get<std::string>() + " " + c["kind"].get<std::string>();
+  cv::rectangle(t, cv::Point(0, t.rows - 18), cv::Point(t.cols, t.rows), cv::Scalar(0, 0, 0), cv::FILLED);
+  cv::putText(t, "meant: " + name, cv::Point(4, t.rows - 5), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 255, 255), 1,
+              cv::LINE_AA);
+}
+
 cv::Mat tile_of(const cases::CaseInfo& info, std::uint32_t seed, const cases::Sample& s, int size) {
   const double k = size / double(cases::kFrameSize);
   cv::Mat t;
@@ -39,6 +78,7 @@ cv::Mat tile_of(const cases::CaseInfo& info, std::uint32_t seed, const cases::Sa
   cv::rectangle(t, cv::Point(0, 0), cv::Point(size, 34), cv::Scalar(0, 0, 0), cv::FILLED);
   cv::putText(t, label, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
   cv::putText(t, info.human_looks_at, cv::Point(4, 29), cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(0, 255, 255), 1, cv::LINE_AA);
+  if (info.intent()) outline_candidates(s.truth_json, k, t);
   return t;
 }
 
@@ -55,12 +95,15 @@ int run_sheet(const SheetArgs& a) {
   }
   try {
     render::OffscreenRenderer renderer;
-    const auto& all = cases::all_cases();
+    std::vector<const cases::CaseInfo*> all;
+    for (const auto* list : {&cases::all_cases(), &cases::intent_cases()})
+      for (const cases::CaseInfo& c : *list) all.push_back(&c);
     const int per_row = 4 * static_cast<int>(a.seeds.size());  // four cases a row
     const int rows = (static_cast<int>(all.size() * a.seeds.size()) + per_row - 1) / per_row;
     cv::Mat sheet(rows * a.tile, per_row * a.tile, CV_8UC3, cv::Scalar(40, 40, 40));
     int n = 0, failures = 0;
-    for (const cases::CaseInfo& info : all) {
+    for (const cases::CaseInfo* case_info : all) {
+      const cases::CaseInfo& info = *case_info;
       for (long long seed : a.seeds) {
         const auto s32 = static_cast<std::uint32_t>(seed);
         const int r = n / per_row, c = n % per_row;
