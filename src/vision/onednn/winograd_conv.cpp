@@ -23,6 +23,10 @@ using dt = dnnl::memory::data_type;
 // rows for conv3_x.)
 constexpr size_t kThreadBlockBytes = size_t{3} << 18;  // 768 KiB
 constexpr size_t kMinBlockTiles = 48;
+// With our own AVX2 products (no brgemm), every block reads all 36 points' transformed filters again (9.4 MB
+// for conv3_x) from L3: twice the rows halve that. One thread, this project's Zen 3 (512 KiB L2): conv3_x's
+// products 473 -> 393 ms over the same frames at 96 rows, no better at 192; the frame 0.68 -> 0.65 s.
+constexpr size_t kMinBlockTilesOwnProducts = 96;
 // Above this, a layer's transformed filters are not kept (they would be 4x its weights: 19-38 MB each for
 // conv4_x and conv5_x) but made per output-channel block from the raw weights on every frame.
 constexpr size_t kMaxKeptFilterBytes = size_t{12} << 20;
@@ -123,7 +127,8 @@ struct Conv::Impl {
       schedule = Schedule::tile_blocks;
       block_channels = out_channels;
       const size_t per_tile = sizeof(float) * kPoints * (in_channels + out_channels);
-      int target = static_cast<int>(std::clamp<size_t>(kThreadBlockBytes / per_tile, kMinBlockTiles, 4096));
+      const size_t min_tiles = kernels->products != nullptr ? kMinBlockTilesOwnProducts : kMinBlockTiles;
+      int target = static_cast<int>(std::clamp<size_t>(kThreadBlockBytes / per_tile, min_tiles, 4096));
       target = std::min(target, tiles);
       blocks = ceil_div(tiles, target);
       block_tiles = odd(ceil_div(tiles, blocks));  // even blocks: the last one is not a sliver

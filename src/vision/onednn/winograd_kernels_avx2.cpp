@@ -29,7 +29,7 @@ inline V vmax(V a, V b) { return _mm256_max_ps(a, b); }
 // need at least 8 independent ones to hide the FMA latency, and 6 x 2 leaves 4 registers for the broadcasts
 // and B's two vectors.
 template <int R, int W>
-inline void block(const float* a, const float* b, float* c, int ldc, int k_count, bool first) {
+inline void block(const float* a, int a_row, int a_k, const float* b, float* c, int ldc, int k_count, bool first) {
   __m256 acc[R][W];
 #pragma GCC unroll 6
   for (int r = 0; r < R; ++r)
@@ -43,7 +43,7 @@ inline void block(const float* a, const float* b, float* c, int ldc, int k_count
     for (int w = 0; w < W; ++w) bk[w] = _mm256_loadu_ps(b + k * 8 * W + 8 * w);
 #pragma GCC unroll 6
     for (int r = 0; r < R; ++r) {
-      const __m256 ar = _mm256_broadcast_ss(a + k * R + r);
+      const __m256 ar = _mm256_broadcast_ss(a + k * a_k + r * a_row);
 #pragma GCC unroll 2
       for (int w = 0; w < W; ++w) acc[r][w] = _mm256_fmadd_ps(ar, bk[w], acc[r][w]);
     }
@@ -54,15 +54,17 @@ inline void block(const float* a, const float* b, float* c, int ldc, int k_count
     for (int w = 0; w < W; ++w) _mm256_storeu_ps(c + static_cast<std::ptrdiff_t>(r) * ldc + 8 * w, acc[r][w]);
 }
 
+// A's element (r, k) is at a[r * a_row + k * a_k]: packed ([k][r]) or A's own rows.
 template <int W>
-inline void rows_block(int rows, const float* a, const float* b, float* c, int ldc, int k, bool first) {
+inline void rows_block(int rows, const float* a, int a_row, int a_k, const float* b, float* c, int ldc, int k,
+                       bool first) {
   switch (rows) {
-    case 6: block<6, W>(a, b, c, ldc, k, first); break;
-    case 5: block<5, W>(a, b, c, ldc, k, first); break;
-    case 4: block<4, W>(a, b, c, ldc, k, first); break;
-    case 3: block<3, W>(a, b, c, ldc, k, first); break;
-    case 2: block<2, W>(a, b, c, ldc, k, first); break;
-    default: block<1, W>(a, b, c, ldc, k, first); break;
+    case 6: block<6, W>(a, a_row, a_k, b, c, ldc, k, first); break;
+    case 5: block<5, W>(a, a_row, a_k, b, c, ldc, k, first); break;
+    case 4: block<4, W>(a, a_row, a_k, b, c, ldc, k, first); break;
+    case 3: block<3, W>(a, a_row, a_k, b, c, ldc, k, first); break;
+    case 2: block<2, W>(a, a_row, a_k, b, c, ldc, k, first); break;
+    default: block<1, W>(a, a_row, a_k, b, c, ldc, k, first); break;
   }
 }
 
@@ -90,8 +92,12 @@ void products(const TileProducts& t) {
   };
   float* a_packed = aligned(t.scratch);
   float* b_scratch = aligned(a_packed + static_cast<std::ptrdiff_t>(t.rows) * t.inner);
+  // A is packed where each block's A is new (tile blocks); in the channel-block schedule every block multiplies
+  // the same whole-layer A, and repacking it per block cost more than its strided reads.
+  const bool pack = t.b_packed;
   for (int p = 0; p < kPoints; ++p) {
-    pack_a(t.a + p * t.a_point, t.rows, t.inner, a_packed);
+    const float* a_point = t.a + p * t.a_point;
+    if (pack) pack_a(a_point, t.rows, t.inner, a_packed);
     const float* b = t.b + p * t.b_point;
     if (!t.b_packed) {
       pack_products_b(b, t.inner, t.cols, b_scratch);
@@ -105,10 +111,12 @@ void products(const TileProducts& t) {
         const float* panel = b + static_cast<std::ptrdiff_t>(j0) * t.inner + static_cast<std::ptrdiff_t>(k0) * width;
         for (int i0 = 0; i0 < t.rows; i0 += 6) {
           const int height = t.rows - i0 < 6 ? t.rows - i0 : 6;
-          const float* blk = a_packed + static_cast<std::ptrdiff_t>(i0) * t.inner + static_cast<std::ptrdiff_t>(k0) * height;
+          const float* blk = pack ? a_packed + static_cast<std::ptrdiff_t>(i0) * t.inner + static_cast<std::ptrdiff_t>(k0) * height
+                                  : a_point + static_cast<std::ptrdiff_t>(i0) * t.inner + k0;
+          const int a_row = pack ? 1 : t.inner, a_k = pack ? height : 1;
           float* out = c + static_cast<std::ptrdiff_t>(i0) * t.cols + j0;
-          if (width == 16) rows_block<2>(height, blk, panel, out, t.cols, k, k0 == 0);
-          else rows_block<1>(height, blk, panel, out, t.cols, k, k0 == 0);
+          if (width == 16) rows_block<2>(height, blk, a_row, a_k, panel, out, t.cols, k, k0 == 0);
+          else rows_block<1>(height, blk, a_row, a_k, panel, out, t.cols, k, k0 == 0);
         }
       }
     }
