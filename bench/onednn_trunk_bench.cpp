@@ -237,7 +237,7 @@ int run(int rounds, int threads, const std::string& images_where, const std::str
       {onednn_label, h2rat::Precision::fp32, "direct"},
       {onednn_label, h2rat::Precision::bf16, "direct"},
       {onednn_label, h2rat::Precision::int8, "direct"},
-      {"h2rat Winograd F(4x4,3x3) + oneDNN matmul", h2rat::Precision::fp32, "winograd"},
+      {"h2rat Winograd F(4x4,3x3)", h2rat::Precision::fp32, "winograd"},
       {onednn_label + " convolution_winograd", h2rat::Precision::fp32, "onednn-winograd"},
       {"h2rat default (auto)", h2rat::Precision::auto_select, "auto"},
   };

@@ -247,15 +247,21 @@ void Vgg16Graph::Impl::add_conv(const VggConv& conv, int index, memory::desc& cu
   const memory::desc src_given(cur.dims(), act, tag::any);
   dnnl::convolution_forward::primitive_desc pd = make_pd(src_given);
   // A destination layout asked for (NHWC before our Winograd layers) that only the reference kernel writes
-  // (oneDNN 2.7 on AVX2, for conv1_1's three input channels: 3.4 s a frame): let the convolution choose its
-  // layout, and reorder its output once.
+  // from the image's NCHW (oneDNN 2.6 on AVX2, for conv1_1's three input channels: 3.4 s a frame): take the
+  // source in that layout too, or else let the convolution choose its layout and reorder its output once.
   bool reorder_output = false;
   if (dst_tag != tag::any && is_reference(pd.impl_info_str())) {
-    dst_any = memory::desc(nchw_dims(oc, hw), dst_type, tag::any);
-    dnnl::convolution_forward::primitive_desc chosen = make_pd(src_given);
-    if (!is_reference(chosen.impl_info_str())) {
-      pd = chosen;
-      reorder_output = true;
+    // First the source in the same layout (the 2.4 MB image reordered, not the 51 MB output), then any.
+    dnnl::convolution_forward::primitive_desc same = make_pd(memory::desc(cur.dims(), act, dst_tag));
+    if (!is_reference(same.impl_info_str())) {
+      pd = same;
+    } else {
+      dst_any = memory::desc(nchw_dims(oc, hw), dst_type, tag::any);
+      dnnl::convolution_forward::primitive_desc chosen = make_pd(src_given);
+      if (!is_reference(chosen.impl_info_str())) {
+        pd = chosen;
+        reorder_output = true;
+      }
     }
   }
   const bool same_type = cur.data_type() == act;
