@@ -141,7 +141,8 @@ Status check_geometry(const TrunkManifest& manifest) {
 // (h2rat_eval) are within one point of fp32 (docs/benchmarks.md has the measurements and commands).
 // - int8 passes it with the simulator-frame calibration, and it is the fastest only with VNNI (vpdpbusd: 4
 //   u8 x s8 products per 32-bit lane in one instruction; AMX tiles do more): without it, AVX2 needs three
-//   instructions per 32 products and int8 runs no faster than fp32, so such CPUs keep fp32.
+//   instructions per 32 products, and int8 runs no faster than our fp32 Winograd trunk (0.64 against 0.63
+//   CPU-s a frame on the project's Zen 3), which is exact, so such CPUs keep fp32.
 // - bf16 where the CPU has native bf16 dot products. Every oneDNN ISA with bf16 also has VNNI, so bf16 is
 //   chosen only for a trunk without a calibration file.
 onednn::GraphPrecision onednn::auto_graph_precision(const CpuCapabilities& cpu, bool int8_calibrated) noexcept {
