@@ -172,7 +172,8 @@ TEST_F(OnednnParity, OnednnWinogradMatchesOpenCvDnnWhereAvailable) {
   const Status st = open_onednn_trunk(options, manifest, onednn::ConvAlgorithm::onednn_winograd, encoder);
   if (!st) {
     EXPECT_EQ(st.code(), StatusCode::unsupported) << st.message();
-    GTEST_SKIP() << "oneDNN has no Winograd convolution on " << onednn::cpu_capabilities().isa << ": " << st.message();
+    GTEST_SKIP() << "this CPU (oneDNN ISA " << onednn::cpu_capabilities().isa
+                 << ") has no oneDNN Winograd convolution kernel: " << st.message();
   }
   EXPECT_EQ(encoder->info().algorithm, Algorithm::winograd);
   expect_close_to_opencv(*encoder, 1e-5);
