@@ -11,6 +11,7 @@ that says what to fix. Needs /usr/bin/python3 (numpy).
 """
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import random
@@ -197,22 +198,21 @@ def read_reminders_tsv(path: str) -> Dict[str, List[str]]:
     return out
 
 
-def _generator():
+def _reminders_module(name):
+    """tools/reminders/<name>.py: generate (the sixteen cases' grammar) or intent (the intent cases)."""
     sys.path.insert(0, os.path.join(TOOLS, "reminders"))
     try:
-        import generate  # tools/reminders/generate.py
+        return importlib.import_module(name)
     finally:
         sys.path.pop(0)
-    return generate
+
+
+def _generator():
+    return _reminders_module("generate")
 
 
 def _intent_generator():
-    sys.path.insert(0, os.path.join(TOOLS, "reminders"))
-    try:
-        import intent  # tools/reminders/intent.py
-    finally:
-        sys.path.pop(0)
-    return intent
+    return _reminders_module("intent")
 
 
 def is_intent_case(case_id: str) -> bool:
