@@ -1,4 +1,7 @@
 // The intent cases on one seed each (intent_checks.h); many seeds in test_intent_slow.cpp.
+#include <algorithm>
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "intent_checks.h"
@@ -21,22 +24,20 @@ TEST(IntentCases, CatalogueAndRefusals) {
   EXPECT_THROW(make_sample(find_case("K-R1"), 3, renderer, o), std::invalid_argument) << "not an intent case";
 }
 
-TEST(IntentCases, KitchenDrinks) {
+// Seed 3 of each: drinks, places for the cup, defective gears, bins.
+class IntentCaseOnOneSeed : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(IntentCaseOnOneSeed, HoldsTheRules) {
   render::OffscreenRenderer renderer;
-  testing::check_intent_case("K-I1", 3, renderer);
+  testing::check_intent_case(GetParam(), 3, renderer);
 }
-TEST(IntentCases, KitchenPlaces) {
-  render::OffscreenRenderer renderer;
-  testing::check_intent_case("K-I2", 3, renderer);
-}
-TEST(IntentCases, FactoryDefectiveGears) {
-  render::OffscreenRenderer renderer;
-  testing::check_intent_case("F-I1", 3, renderer);
-}
-TEST(IntentCases, FactoryBins) {
-  render::OffscreenRenderer renderer;
-  testing::check_intent_case("F-I2", 3, renderer);
-}
+
+INSTANTIATE_TEST_SUITE_P(IntentCases, IntentCaseOnOneSeed, ::testing::Values("K-I1", "K-I2", "F-I1", "F-I2"),
+                         [](const auto& info) {
+                           std::string name = info.param;
+                           name.erase(std::remove(name.begin(), name.end(), '-'), name.end());
+                           return name;
+                         });
 
 }  // namespace
 }  // namespace h2rat::sim::cases
