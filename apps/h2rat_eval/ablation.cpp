@@ -1,5 +1,6 @@
 #include "ablation.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 
@@ -12,6 +13,19 @@ const char* wording_name(int w) {
   static const char* names[kWordings] = {"own", "neutral", "shuffled"};
   return names[w];
 }
+
+// Is the most attended region (the first of equal ones) inside H, the regions whose truth >= 0.5 x its maximum?
+bool peak_in_human_region(const float* truth, const float* attention) {
+  int peak = 0;
+  float top = truth[0];
+  for (int r = 0; r < h2rat::kNumRegions; ++r) {
+    if (attention[r] > attention[peak]) peak = r;
+    top = std::max(top, truth[r]);
+  }
+  return truth[peak] >= 0.5f * top;
+}
+
+double share(int count, int total) { return total ? static_cast<double>(count) / total : 0.0; }
 
 }  // namespace
 
@@ -43,6 +57,7 @@ void LanguageAblation::add(Wording wording, const h2rat_data::Sample& sample, h2
     Scores& s = groups_[g][static_cast<int>(wording)];
     s.confusion.add(sample.type, answered);
     s.attention.add(sample.type, sample.attention.data(), attention);
+    s.peak_in_human_region += peak_in_human_region(sample.attention.data(), attention);
   }
 }
 
@@ -61,6 +76,7 @@ json LanguageAblation::group_json(const std::array<Scores, kWordings>& g) {
     j[wording_name(w)] = {{"pairs", s.confusion.total()},
                           {"type_accuracy", s.confusion.accuracy()},
                           {"attention_accuracy", s.attention.overall().accuracy()},
+                          {"peak_in_human_region", share(s.peak_in_human_region, s.confusion.total())},
                           {"per_type", per_type}};
   }
   const Scores& own = g[0];
@@ -93,12 +109,12 @@ void LanguageAblation::print() const {
   for (int g = 0; g < 3; ++g) {
     if (groups_[g][0].confusion.total() == 0 || (g > 0 && groups_[g][0].confusion.total() == groups_[all][0].confusion.total()))
       continue;  // a group equal to "all" is not printed twice
-    std::printf("language ablation, %s:\n  %-32s %6s %9s %9s\n", titles[g], "reminder given with each frame", "pairs",
-                "type acc", "attn acc");
+    std::printf("language ablation, %s:\n  %-32s %6s %9s %9s %9s\n", titles[g], "reminder given with each frame",
+                "pairs", "type acc", "attn acc", "peak in H");
     for (int w = 0; w < kWordings; ++w) {
       const Scores& s = groups_[g][w];
-      std::printf("  %-32s %6d %9.4f %9.4f\n", rows[w], s.confusion.total(), s.confusion.accuracy(),
-                  s.attention.overall().accuracy());
+      std::printf("  %-32s %6d %9.4f %9.4f %9.4f\n", rows[w], s.confusion.total(), s.confusion.accuracy(),
+                  s.attention.overall().accuracy(), share(s.peak_in_human_region, s.confusion.total()));
     }
     const Scores& own = groups_[g][0];
     const Scores& neutral = groups_[g][1];

@@ -5,6 +5,10 @@
 //
 // Results are kept for all samples and for standard and intent cases apart (an intent case is one whose id has
 // 'I' as its type letter, "K-I1"; there only the words say which candidate was meant).
+//
+// Besides the two accuracies each wording counts how often the single most attended region lies in the human
+// region H (truth >= 0.5 x its maximum): on an intent frame, whether the answer points at the candidate the
+// person named rather than at one of the others (the maps of the candidates do not overlap by more than half).
 #pragma once
 
 #include <array>
@@ -37,7 +41,7 @@ class LanguageAblation {
  public:
   void add(Wording wording, const h2rat_data::Sample& sample, h2rat::AbnormalType answered, const float* attention);
   // {"neutral_reminder", "own", "neutral", "shuffled", "language_gain", "standard": {...}, "intent": {...}|null}:
-  // each wording {"pairs", "type_accuracy", "attention_accuracy", "per_type": {type: {...}}}.
+  // each wording {"pairs", "type_accuracy", "attention_accuracy", "peak_in_human_region", "per_type": {type: {...}}}.
   nlohmann::json to_json() const;
   // The three-row table, for all samples and each group that has samples.
   void print() const;
@@ -46,6 +50,7 @@ class LanguageAblation {
   struct Scores {
     Confusion confusion;
     AttentionMetric attention;
+    int peak_in_human_region = 0;
   };
   enum Group { all = 0, standard = 1, intent = 2 };
   static nlohmann::json group_json(const std::array<Scores, kWordings>& g);

@@ -3,7 +3,9 @@
 reminder of another case of the same scene, for all, standard and intent cases apart. Checked against
 independent runs of h2rat_eval itself: the "own" row equals the headline of a plain run, the "neutral" row
 equals a plain run whose reminders are all "stop", the gain is their difference, and the shuffled draw is the
-same on every run with the same seed.
+same on every run with the same seed. "peak_in_human_region" is checked on two truths that split the regions
+between them (two regions, and every other one): each pair's most attended region lies in exactly one of
+them, so the two shares add up to 1.
 
     test_ablation.py H2RAT_EVAL    (run from the source root; needs the trunk and the shipped model)
 """
@@ -31,14 +33,19 @@ REMINDERS = {
 }
 
 
-def write_dataset(root):
+def two_regions():
+    attention = [0.0] * 196
+    attention[100] = attention[101] = 0.5
+    return attention
+
+
+def write_dataset(root, attention=None):
     """The committed frames as a dataset (docs/dataset-format.md), plus one frame labelled as an intent case."""
     os.makedirs(os.path.join(root, "frames"))
     os.makedirs(os.path.join(root, "truth"))
     names = sorted(os.listdir(FRAMES))
     entries = [(n[:4], n) for n in names] + [("K-I1", next(n for n in names if n.startswith("K-R1")))]
-    attention = [0.0] * 196
-    attention[100] = attention[101] = 0.5
+    attention = attention or two_regions()
     with open(os.path.join(root, "index.jsonl"), "w") as index:
         for k, (case, name) in enumerate(entries):
             sid = f"{case}-{k:010d}"
@@ -107,6 +114,16 @@ def main():
         assert set(ab["intent"]["own"]["per_type"]) == {"wrong_region"}
         # The shuffled draw is seeded: the same on every run.
         assert again["ablation"] == ab, "the shuffled reminders differ between runs with the same seed"
+        # The most attended region is in H (two regions) or in its complement, never both, never neither.
+        rest = os.path.join(tmp, "rest")
+        write_dataset(rest, [0.0 if x else 1.0 for x in two_regions()])
+        complement = evaluate(evaluator, rest, own_tsv, "--ablate")["ablation"]
+        for group in ("own", "neutral"):
+            p, q = ab[group]["peak_in_human_region"], complement[group]["peak_in_human_region"]
+            assert 0 <= p <= 1 and close(p + q, 1.0), (group, p, q)
+        for group in ("standard", "intent"):
+            p, q = ab[group]["own"]["peak_in_human_region"], complement[group]["own"]["peak_in_human_region"]
+            assert close(p + q, 1.0), (group, p, q)
         print(f"ablation: own {ab['own']['type_accuracy']:.3f}/{ab['own']['attention_accuracy']:.3f}, "
               f"neutral {ab['neutral']['type_accuracy']:.3f}/{ab['neutral']['attention_accuracy']:.3f}, "
               f"shuffled {ab['shuffled']['type_accuracy']:.3f}/{ab['shuffled']['attention_accuracy']:.3f}")
