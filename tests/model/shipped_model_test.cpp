@@ -6,6 +6,10 @@
 // the C++ engine redoes it from the PNG with its default encoder (whatever backend and precision this CPU gets),
 // so the checks are ones every backend must pass, not bit patterns: the type, and the attention peak inside H
 // grown by one region (a backend's rounding may move a peak to a neighbour, not across the frame).
+//
+// An intent case's frame comes twice, with reminders naming two different candidates: there the peak must lie
+// in its own reminder's H and in no other reminder's H of that frame. The frame alone cannot tell them apart,
+// so a model that does not follow the words fails one of the two.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +20,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -88,6 +93,7 @@ TEST(ShippedModel, AnswersTheCommittedFramesAsShipped) {
   h2rat::Assessment a;
   std::vector<float> features(h2rat::kFeatureCount);
   std::string encoded;
+  std::map<std::string, std::vector<std::pair<const RegressionCase*, int>>> intent_peaks;  // frame -> (case, peak)
   for (const RegressionCase& c : cases) {
     SCOPED_TRACE(c.frame + " / " + c.reminder);
     types.insert(c.type);
@@ -104,8 +110,20 @@ TEST(ShippedModel, AnswersTheCommittedFramesAsShipped) {
     for (int i = 1; i < h2rat::kNumRegions; ++i)
       if (a.attention[i] > a.attention[peak]) peak = i;
     EXPECT_TRUE(near_region(peak, c.human_region)) << "attention peak at region " << peak;
+    if (c.case_id.size() >= 3 && c.case_id[2] == 'I') intent_peaks[c.frame].emplace_back(&c, peak);
   }
   EXPECT_EQ(types.size(), 4u) << "the cases must cover the four types";
+  for (const auto& [name, lines] : intent_peaks) {
+    EXPECT_GE(lines.size(), 2u) << name << ": an intent frame needs reminders for two candidates";
+    for (const auto& [c, peak] : lines) {
+      SCOPED_TRACE(name + " / " + c->reminder);
+      EXPECT_TRUE(c->human_region.count(peak)) << "attention peak at region " << peak << ", not on the named candidate";
+      for (const auto& other : lines)
+        if (other.first != c)
+          EXPECT_FALSE(other.first->human_region.count(peak))
+              << "the peak is on the candidate of \"" << other.first->reminder << "\"";
+    }
+  }
 }
 
 // The compact forms of W_hh on the same cases, against fp32 on the same features: auto (what the CLIs run) must
