@@ -119,9 +119,10 @@ TEST(ShippedModel, AnswersTheCommittedFramesAsShipped) {
       SCOPED_TRACE(name + " / " + c->reminder);
       EXPECT_TRUE(c->human_region.count(peak)) << "attention peak at region " << peak << ", not on the named candidate";
       for (const auto& other : lines)
-        if (other.first != c)
+        if (other.first != c) {
           EXPECT_FALSE(other.first->human_region.count(peak))
               << "the peak is on the candidate of \"" << other.first->reminder << "\"";
+        }
     }
   }
 }
