@@ -58,7 +58,7 @@ using namespace h2rat_eval;
 
 struct Options {
   std::string dir, model = "models/h2rat-jaco.safetensors", split = "test", features;
-  std::string plot, reminders, figure;
+  std::string plot, reminders, figure, figure_intent;
   h2rat_cli::EncoderFlags encoder;
   int border_ring = -1, frames_per_reminder = 0;
   // Fresh frames for --reminders without DIR (seeds far from the datasets': generate uses --seed 1000).
@@ -395,6 +395,9 @@ int run(Options o) {
   // --figure: per type, the first pair the model types right (else the first of that type).
   std::array<FigureRow, h2rat::kNumTypes> figure_rows{};
   std::array<int, h2rat::kNumTypes> figure_state{};  // 0 none, 1 a wrong one, 2 a right one
+  // --figure-intent: the first intent frame's first pair of each of its first two samples (two candidates).
+  std::vector<FigureRow> intent_rows;
+  std::string intent_frame, intent_first_sample;
   h2rat_progress::Bar bar("evaluating", pairs.size(), "pairs");
   std::size_t done = 0;
   for (const std::string& f : frame_order) {
@@ -442,6 +445,19 @@ int run(Options o) {
           std::copy(a.attention.begin(), a.attention.end(), row.robot.begin());
           std::copy(s.attention.begin(), s.attention.end(), row.human.begin());
         }
+        if (!o.figure_intent.empty() && c == primary_condition && is_intent_case(s.case_id) && intent_rows.size() < 2 &&
+            (intent_frame.empty() || (intent_frame == s.frame && intent_first_sample != s.id))) {
+          intent_frame = s.frame;
+          if (intent_first_sample.empty()) intent_first_sample = s.id;
+          FigureRow row;
+          row.frame_path = o.dir + "/" + s.frame;
+          row.label = s.id + ": answered " + h2rat::type_name(a.type) + " (truth " + h2rat::type_name(s.type) +
+                      "); truth = the candidate named";
+          row.reminder = pairs[k].reminder;
+          std::copy(a.attention.begin(), a.attention.end(), row.robot.begin());
+          std::copy(s.attention.begin(), s.attention.end(), row.human.begin());
+          intent_rows.push_back(row);
+        }
       }
       if (usable && o.ablate) {
         h2rat::AssessOptions opt;
@@ -487,6 +503,13 @@ int run(Options o) {
     for (int t = 0; t < h2rat::kNumTypes; ++t)
       if (figure_state[t]) rows.push_back(figure_rows[t]);
     if (Status s = draw_attention_figure(o.figure, rows); !s) return fail(s);
+  }
+  if (!o.figure_intent.empty()) {
+    if (intent_rows.size() < 2)
+      return fail(Status::Error(StatusCode::invalid_argument,
+                                "--figure-intent: no intent frame with pairs for two candidates in split %s",
+                                o.split.c_str()));
+    if (Status s = draw_attention_figure(o.figure_intent, intent_rows); !s) return fail(s);
   }
 
   if (!o.plot.empty()) {
@@ -584,6 +607,8 @@ int main(int argc, char** argv) {
   app.add_flag("--json", o.json_out, "Print the results as JSON");
   app.add_option("--figure", o.figure, "Write a picture like the paper's Figure 3 (per type: frame, robot and "
                  "human attention) to this PNG");
+  app.add_option("--figure-intent", o.figure_intent, "Write the same picture for the first intent frame: one row "
+                 "per reminder, for two reminders naming two different candidates of that one frame");
   app.add_option("--reminders", o.reminders, "Score every reminder of this TSV (columns case, reminder) on the "
                  "frames of its case");
   app.add_option("--frames-per-reminder", o.frames_per_reminder, "With --reminders: at most N frames per reminder "
