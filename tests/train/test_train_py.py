@@ -292,6 +292,35 @@ def random_net(seed):
     return net
 
 
+class InitTest(unittest.TestCase):
+    def test_fine_tuning_starts_from_the_same_function(self):
+        """--init: old words keep their ids and vectors, new ones read as <unk> did, and the network fed F x
+        scale (as in training) answers what the file's network answers on raw F."""
+        import argparse
+        import torch
+        import train
+        from h2rat_py import model as h2m
+        from h2rat_py import text
+        old = random_net(5)
+        old_vocab = [text.PAD, text.UNK] + [f"w{i}" for i in range(10)]
+        vocab = train.extended_vocabulary(old_vocab, [text.PAD, text.UNK, "w3", "blue", "w1", "yellow"])
+        self.assertEqual(vocab, old_vocab + ["blue", "yellow"])
+        info = {"dims": old.dims | {"context_kernel": 3, "position": 1}, "vocabulary": old_vocab}
+        args = argparse.Namespace(embed=0, hidden=0, attention=0, context=0, position=False)
+        scale = 1 / 50.0
+        net = train.initialised_from(torch, h2m, (old, info), vocab, scale, args)
+        self.assertEqual((args.embed, args.hidden, args.context, args.position), (4, 8, 3, True))
+        feats = torch.rand(2, 196, 512) * 100
+        ids = torch.tensor([[2, 3, 12], [5, 13, 0]])  # 12, 13: the new words
+        as_unk = torch.tensor([[2, 3, text.UNK_ID], [5, text.UNK_ID, 0]])
+        lengths = torch.tensor([3, 2])
+        with torch.no_grad():
+            ref = old(as_unk, lengths, feats)
+            out = net(ids, lengths, feats * scale)
+        self.assertTrue(torch.allclose(ref["probabilities"], out["probabilities"], atol=1e-5))
+        self.assertTrue(torch.allclose(ref["attention"][1], out["attention"][1], atol=1e-5))
+
+
 class CalibrationTest(unittest.TestCase):
     def test_temperature_moves_the_threshold_exactly(self):
         import torch

@@ -93,6 +93,9 @@ def parse_args(argv):
     ap.add_argument("--pair-seed", type=int, default=dataset.DEFAULT_PAIR_SEED)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--threads", type=int, default=2, help="torch threads")
+    ap.add_argument("--init", help="start from this h2rat model file instead of random weights (fine-tuning): its "
+                    "network sizes replace --embed/--hidden/--attention/--context/--position, its vocabulary is kept "
+                    "in order and the training reminders' new words are appended (each starts as <unk>'s vector)")
     ap.add_argument("--note", default="", help="free text stored in the metadata (e.g. 'synthetic test data')")
     args = ap.parse_args(argv)
     if args.epochs < 1 or args.patience < 1 or args.batch < 1 or not 0 < args.val_fraction < 1:
@@ -123,6 +126,36 @@ def sha256_of(path):
         for block in iter(lambda: f.read(1 << 20), b""):
             h.update(block)
     return h.hexdigest()
+
+
+def extended_vocabulary(old, new):
+    """The initial model's vocabulary, in its order (its word ids keep their embedding rows), then the words of
+    `new` it lacks, in `new`'s order."""
+    known = set(old)
+    return list(old) + [w for w in new if w not in known]
+
+
+def initialised_from(torch, h2m, initial, vocabulary, scale, args):
+    """A network with the initial model's weights for the (extended) vocabulary. The file's W_i has the feature
+    scale of its own training folded in (the engine feeds raw features); training feeds F x scale, so W_i is
+    divided by it here and multiplied again at export. New words start at <unk>'s embedding: before they are
+    learnt the model reads them as it read them before."""
+    from h2rat_py import text
+    old, info = initial
+    dims = info["dims"]
+    args.embed, args.hidden, args.attention = dims["embed_dim"], dims["hidden_dim"], dims["attention_dim"]
+    args.context, args.position = dims.get("context_kernel", 0), bool(dims.get("position", 0))
+    net = h2m.H2RAT(vocab_size=len(vocabulary), embed_dim=args.embed, hidden_dim=args.hidden,
+                    attention_dim=args.attention, context_kernel=args.context, position=int(args.position))
+    state = old.state_dict()
+    n = state["embedding.weight"].shape[0]
+    embedding = state["embedding.weight"][text.UNK_ID].repeat(len(vocabulary), 1)
+    embedding[:n] = state["embedding.weight"]
+    state["embedding.weight"] = embedding
+    net.load_state_dict(state, strict=True)
+    with torch.no_grad():
+        net.image_proj.weight.div_(scale)
+    return net
 
 
 def forward_shared(torch, net, ids, lengths, frame_features, frame_of, border):
@@ -456,6 +489,10 @@ def train(args):
     train_ids = {s.id for s in train_samples}
     train_pairs = [p for p in pairs if p[0] in train_ids]
     vocabulary = text.build_vocabulary([r for _, _, r in train_pairs], min_count=args.min_count)
+    initial = None
+    if args.init:
+        initial = h2m.load_model(args.init)
+        vocabulary = extended_vocabulary(initial[1]["vocabulary"], vocabulary)
     cache = dataset.FeatureCache.open(args.directory, args.features)
     fit = Pairs(torch, args.directory, fit_samples, train_pairs, vocabulary, cache)
     val = Pairs(torch, args.directory, val_samples, train_pairs, vocabulary, cache)
@@ -468,8 +505,13 @@ def train(args):
     # and exporting W_i / rms gives the engine, which feeds raw F, exactly the trained function.
     rms = fit.rms()
     scale = 1.0 / rms if rms > 0 else 1.0
-    net = h2m.H2RAT(vocab_size=len(vocabulary), embed_dim=args.embed, hidden_dim=args.hidden,
-                    attention_dim=args.attention, context_kernel=args.context, position=int(args.position))
+    if initial is not None:
+        net = initialised_from(torch, h2m, initial, vocabulary, scale, args)
+        if initial[1]["trunk_sha256"] != cache.meta["trunk_sha256"]:
+            raise dataset.DatasetError(f"--init {args.init} was trained on another trunk than the features {cache.tag}")
+    else:
+        net = h2m.H2RAT(vocab_size=len(vocabulary), embed_dim=args.embed, hidden_dim=args.hidden,
+                        attention_dim=args.attention, context_kernel=args.context, position=int(args.position))
     optimiser = torch.optim.Adam(net.parameters(), lr=args.lr, weight_decay=args.weight_decay)
     generator = torch.Generator().manual_seed(args.seed)
     kl_weights = (args.kl, args.kl_layer1)
@@ -534,6 +576,8 @@ def train(args):
             "train_frames": len(fit.features), "validation_frames": len(val.features),
             "train_pairs": len(fit), "validation_pairs": len(val)}),
         "training.command": "/usr/bin/python3 tools/train/train.py " + " ".join(sys.argv[1:]),
+        **({"training.init": json.dumps({"file": os.path.basename(args.init), "sha256": sha256_of(args.init),
+                                         "vocabulary": len(initial[1]["vocabulary"])})} if initial else {}),
         "training.recipe": json.dumps({
             "loss": "cross_entropy" + (f" + {args.kl} * KL(truth || layer-2 attention)" if args.kl > 0 else "")
             + (f" + {args.kl_layer1} * KL(truth || layer-1 attention)" if args.kl_layer1 > 0 else "")
