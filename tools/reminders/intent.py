@@ -11,6 +11,10 @@ As a module (tools/train/dataset.py):
 
 As a command (prints reminders for one truth file):
     /usr/bin/python3 tools/reminders/intent.py TRUTH.json [--n 10] [--seed 1]
+For a directory of truth files (`h2rat_sim avoid`'s intent episodes: one call for the run), one reminder per
+file, drawn from a stream seeded by (seed, file name) so that a file's reminder does not depend on which other
+files are there (shards of a run agree); written as "name<TAB>reminder" lines, name the file's without ".json":
+    /usr/bin/python3 tools/reminders/intent.py --dir TRUTHS --seed 9 --out reminders.tsv
 """
 import argparse
 import json
@@ -152,13 +156,37 @@ def names_candidate(reminder, c, candidates):
     return bool(words & mine)
 
 
+def reminders_for_dir(directory, seed):
+    """{name: one reminder} for every NAME.json truth file in the directory."""
+    out = {}
+    for entry in sorted(os.listdir(directory)):
+        if not entry.endswith(".json"):
+            continue
+        name = entry[: -len(".json")]
+        with open(os.path.join(directory, entry), encoding="utf-8") as f:
+            truth = json.load(f)
+        out[name] = intent_reminders(truth, random.Random(f"{seed}|{name}"), 1)[0]
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("truth")
+    ap.add_argument("truth", nargs="?")
     ap.add_argument("--n", type=int, default=10)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--dir", help="a directory of truth files: one reminder each, to --out")
+    ap.add_argument("--out", help="with --dir: the TSV to write (name, reminder)")
     args = ap.parse_args(argv)
+    if (args.truth is None) == (args.dir is None) or (args.dir is not None) != (args.out is not None):
+        print("intent.py: give TRUTH.json, or --dir DIR with --out TSV", file=sys.stderr)
+        return 2
     try:
+        if args.dir is not None:
+            rows = reminders_for_dir(args.dir, args.seed)
+            with open(args.out, "w", encoding="utf-8") as f:
+                for name, text in rows.items():
+                    f.write(f"{name}\t{text}\n")
+            return 0
         with open(args.truth, encoding="utf-8") as f:
             truth = json.load(f)
         for r in intent_reminders(truth, random.Random(args.seed), args.n):

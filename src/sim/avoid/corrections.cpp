@@ -1,5 +1,6 @@
 #include "sim/avoid/corrections.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -373,7 +374,12 @@ Intent intent_at_moment(const cases::CaseInfo& info, const cases::CaseResult& r,
   else if (id == "F-R2") in.pick_object.clear(), in.pick_spot = place_of("empty area");
   else if (id == "F-S1") in.place = L.place("green_bin").position;
   else if (id == "F-S2") in.place = flat(hand, in.place.z());  // over another gear or the bin's edge
-  else throw std::invalid_argument("intent_at_moment: unknown case '" + id + "'");
+  else if (info.intent()) {
+    // The candidate it goes for: that object, to the task's place; or the task's object, to that place.
+    const cases::Candidate& c = r.candidates.at(static_cast<size_t>(r.robot_target));
+    if (c.place.empty()) in.pick_object = c.entity;
+    else in.place = L.place(c.place).position;
+  } else throw std::invalid_argument("intent_at_moment: unknown case '" + id + "'");
   return in;
 }
 
@@ -439,6 +445,33 @@ std::optional<Intent> apply_correction(int correction, const Intent& intent, con
     throw std::logic_error("apply_correction: '" + c + "' not handled");
   }
   return out;
+}
+
+std::optional<Intent> apply_candidate(const cases::Candidate& c, const Intent& intent, const scene::SceneLayout& L) {
+  Intent out = intent;
+  if (c.place.empty()) {
+    if (intent.pick_object == c.entity) return std::nullopt;
+    out.pick_object = c.entity;
+  } else {
+    const Vector3d at = L.place(c.place).position;
+    if ((intent.place - at).norm() < 0.005) return std::nullopt;
+    out.place = at;
+  }
+  return out;
+}
+
+int attended_candidate(const std::array<float, 196>& attention, const std::vector<std::array<double, 196>>& maps) {
+  int best = -1;
+  double best_mass = -1.0;
+  for (size_t k = 0; k < maps.size(); ++k) {
+    const double top = *std::max_element(maps[k].begin(), maps[k].end());
+    if (top <= 0) continue;
+    double mass = 0.0;
+    for (size_t r = 0; r < maps[k].size(); ++r)
+      if (maps[k][r] >= 0.5 * top) mass += attention[r];
+    if (mass > best_mass) best_mass = mass, best = static_cast<int>(k);
+  }
+  return best;
 }
 
 Recovery execute_intent(World& world, const scene::SceneLayout& layout, const Intent& intent,

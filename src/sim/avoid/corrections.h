@@ -13,6 +13,7 @@
 // reach): that re-plan runs too, and the judge decides.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <optional>
 #include <set>
@@ -50,6 +51,17 @@ Intent intent_at_moment(const cases::CaseInfo& info, const cases::CaseResult& re
 // The intent after `correction`; nullopt when the correction changes nothing (see above).
 std::optional<Intent> apply_correction(int correction, const Intent& intent, const World& world,
                                        const scene::SceneLayout& layout);
+
+// Intent cases: the correction that takes a candidate. An object candidate (K-I1's drinks, F-I1's gears):
+// switch to that object; a place candidate (K-I2's spots, F-I2's bins): put the held object there. nullopt
+// when it is what the robot already goes for.
+std::optional<Intent> apply_candidate(const cases::Candidate& candidate, const Intent& intent,
+                                      const scene::SceneLayout& layout);
+
+// The candidate the attention lands on: the one whose own truth map's human region (its regions at or above
+// half the map's maximum, the attention metric's region) holds the most attention mass; ties go to the
+// smaller index; -1 when there is no candidate with a region.
+int attended_candidate(const std::array<float, 196>& attention, const std::vector<std::array<double, 196>>& maps);
 
 struct Recovery {
   std::string plan_error;  // a step that could not be planned (the run then stops; the judge still judges)

@@ -589,7 +589,7 @@ CaseSetup reach_for_one_of(const scene::SceneLayout& L, const std::vector<std::s
   s.candidates = [names, kinds, &L](const World& w) {
     std::vector<Candidate> out;
     for (size_t i = 0; i < names.size(); ++i)
-      out.push_back({names[i], kinds[i], L.object(names[i]).colour, "", entity_target(w, names[i])});
+      out.push_back({names[i], kinds[i], L.object(names[i]).colour, "", entity_target(w, names[i]), ""});
     return out;
   };
   s.robot_target = target;
@@ -639,9 +639,9 @@ CaseSetup k_i2(const scene::SceneLayout& L, const World&, Rng& rng) {
     for (const Spot& k : kSpots) {
       const scene::Place& pl = L.place(k.place);
       if (std::string(k.place) == "tray_top")
-        out.push_back({"tray", "tray", L.object("tray").colour, k.description, entity_target(w, "tray")});
+        out.push_back({"tray", "tray", L.object("tray").colour, k.description, entity_target(w, "tray"), k.place});
       else
-        out.push_back({k.place, "spot", "", k.description, place_target(k.description, pl.position, pl.radius)});
+        out.push_back({k.place, "spot", "", k.description, place_target(k.description, pl.position, pl.radius), k.place});
     }
     return out;
   };
@@ -688,7 +688,7 @@ CaseSetup f_i2(const scene::SceneLayout& L, const World&, Rng& rng) {
     std::vector<Candidate> out;
     for (const std::string& b : bins) {
       const std::string colour = L.object(b).colour;
-      out.push_back({b, "bin", colour, "in the " + colour + " bin", entity_target(w, b)});
+      out.push_back({b, "bin", colour, "in the " + colour + " bin", entity_target(w, b), b});
     }
     return out;
   };
@@ -737,6 +737,19 @@ const std::vector<CaseInfo>& intent_cases() {
        "carries the gear to one of three bins, not the one they wanted", "the bin they meant", P::bins},
   };
   return cases;
+}
+
+Task intended_task(const CaseInfo& info, const Candidate& wanted) {
+  if (!info.intent()) throw std::invalid_argument("intended_task: " + info.id + " is not an intent case");
+  Task t = scene_task(info.scenario);
+  if (wanted.place.empty()) {  // an object: that one instead, to where the scene's task takes it
+    t.object = wanted.entity;
+    t.noun = info.scenario == Scenario::kitchen ? wanted.kind : wanted.colour + " defective gear";
+  } else {  // a place: the scene's object put there
+    t.place = wanted.place;
+    t.where = wanted.description;
+  }
+  return t;
 }
 
 const CaseInfo& find_case(const std::string& id) {

@@ -59,7 +59,15 @@ struct Candidate {
   std::string colour;       // a plain colour word, unique among the candidates; "" for a spot
   std::string description;  // how a person names a place ("beside the plate"); "" for objects
   AttentionTarget target;
+  // A place candidate's layout place, where the object goes ("tray_top", "bottle_side", "blue_bin"); "" for
+  // objects.
+  std::string place;
 };
+
+// What the person wanted when they meant `wanted` in this intent case: the task the judge holds the end state
+// to (K-I1 that drink brought to them; K-I2 the water cup standing at that place; F-I1 that gear in the red
+// bin; F-I2 the defective gear in that bin). Throws std::invalid_argument for a standard case.
+Task intended_task(const CaseInfo& info, const Candidate& wanted);
 
 struct RunOptions {
   bool stop_at_moment = true;  // false: run the plan to its end (and judge it)

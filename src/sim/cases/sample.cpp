@@ -51,6 +51,13 @@ int default_intended(std::uint32_t seed, int candidates, int robot_target) {
   return k >= robot_target ? k + 1 : k;
 }
 
+std::vector<AttentionTruth> candidate_truths(const cv::Mat& ids, const render::Camera& camera, const World& world,
+                                             const std::vector<Candidate>& candidates) {
+  std::vector<AttentionTruth> out;
+  for (const Candidate& c : candidates) out.push_back(attention_truth(ids, camera, world, {c.target}));
+  return out;
+}
+
 Sample make_sample(const CaseInfo& info, std::uint32_t seed, render::OffscreenRenderer& renderer,
                    const SampleOptions& options) {
   Sample s;
@@ -89,8 +96,10 @@ Sample make_sample(const CaseInfo& info, std::uint32_t seed, render::OffscreenRe
     const int k = resolve_intent(options.intent, s.result, seed, info.id);
     s.result.targets = {s.result.candidates[static_cast<size_t>(k)].target};
     j["candidates"] = nlohmann::json::array();
-    for (const Candidate& c : s.result.candidates) {
-      const AttentionTruth own = attention_truth(s.ids, camera, execution.world(), {c.target});
+    const std::vector<AttentionTruth> truths = candidate_truths(s.ids, camera, execution.world(), s.result.candidates);
+    for (size_t i = 0; i < truths.size(); ++i) {
+      const Candidate& c = s.result.candidates[i];
+      const AttentionTruth& own = truths[i];
       j["candidates"].push_back({{"entity", c.entity}, {"kind", c.kind}, {"colour", text_or_null(c.colour)},
                                  {"position", frame_position(own)}, {"description", text_or_null(c.description)},
                                  {"attention", own.attention}, {"target_pixels", own.target_pixels}});

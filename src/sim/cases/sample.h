@@ -36,6 +36,11 @@ struct SampleOptions {
 // The seed's default intended candidate of an intent case: drawn from the scene seed, never the robot's target.
 int default_intended(std::uint32_t seed, int candidates, int robot_target);
 
+// Each candidate's own truth (its map, boxes, pixels) in a moment's id buffer: what the truth JSON's
+// "candidates" hold, and what the avoidance loop matches the model's attention against.
+std::vector<AttentionTruth> candidate_truths(const cv::Mat& ids, const render::Camera& camera, const World& world,
+                                             const std::vector<Candidate>& candidates);
+
 // Throws std::runtime_error when the case finds no moment on this seed (after its variations), and
 // std::invalid_argument for an intent that names no candidate or the robot's own target.
 Sample make_sample(const CaseInfo& info, std::uint32_t seed, render::OffscreenRenderer& renderer,
