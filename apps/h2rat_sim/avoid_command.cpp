@@ -559,6 +559,8 @@ void intent_episode(Run& run, long k, const std::map<std::string, std::string>& 
   d["random"] = {"to:" + entity(random), rand.judgement.success, rand.judgement.reason};
   d["oracle"] = {"to:" + entity(intended), oracle.judgement.success, oracle.judgement.reason};
   if (!oracle.plan_error.empty()) d["oracle_plan_error"] = oracle.plan_error;
+  // What the judge read where the oracle failed (simulated in this run; a cached outcome keeps only its reason).
+  if (!oracle.judgement.success && !oracle.judgement.measured.is_null()) d["oracle_measured"] = oracle.judgement.measured;
   d["oracle_steps"] = oracle.steps;
   for (const std::string& key : {std::string("intent"), "intent:" + info.id})
     count(*tallies.at(key), model_ok, none.judgement.success, rand.judgement.success, oracle.judgement.success);

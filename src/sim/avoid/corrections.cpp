@@ -196,7 +196,9 @@ class Executor {
   // the task object is and how far it leans.
   void log_state() {
     char buf[160];
-    const btRigidBody* object = w_.find_body(L_.scenario == scene::Scenario::kitchen ? "water_cup" : "gear_defective");
+    // The object the intent picks (an intent case's candidate); the scene's task object when it picks none.
+    const btRigidBody* object = intent_object_ ? intent_object_
+                                               : w_.find_body(L_.scenario == scene::Scenario::kitchen ? "water_cup" : "gear_defective");
     const Isometry3d o = pose_of(*object);
     std::snprintf(buf, sizeof buf, " [t %.2f s, hand z %.3f, %s; task object at %.3f %.3f %.3f, tilt %.0f deg]",
                   w_.time(), arm_.end_effector_pose().translation().z(), arm_.grasp().holding ? "holding" : "empty",
