@@ -24,3 +24,11 @@ add_test(NAME sim_intent_dataset
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_intent_dataset.py $<TARGET_FILE:h2rat_sim>
          WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
 set_tests_properties(sim_intent_dataset PROPERTIES LABELS sim TIMEOUT 1200)
+
+# `h2rat_sim avoid --intent-episodes` without a model (about 15 s of CPU: slow): intent episodes reported
+# apart, bad arguments refused; the reminders it takes for them (tools/reminders/intent.py --dir) name the
+# intended candidate, the same whatever files lie beside them.
+add_test(NAME sim_avoid_intent_cli
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_avoid_intent_cli.py $<TARGET_FILE:h2rat_sim>
+         WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
+set_tests_properties(sim_avoid_intent_cli PROPERTIES LABELS "sim;slow" TIMEOUT 600)
