@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""ctest sim_avoid_intent_cli: `h2rat_sim avoid --intent-episodes` end to end without a model (the baselines),
-its JSON reporting intent episodes apart, its bad arguments (exit 2), and the reminders it takes for them:
+"""ctest sim_avoid_intent_cli: `h2rat_sim avoid --intent-episodes` end to end without a model (the baselines,
+the truth stand-in), its JSON reporting intent episodes apart, its bad arguments (exit 2), and the reminders
+it takes for them:
 `tools/reminders/intent.py --dir` writes one per truth file, naming the intended candidate, the same whatever
 other files lie beside it (shards of a run agree).
 
@@ -24,8 +25,9 @@ def run(cmd, **kw):
     return subprocess.run(cmd, capture_output=True, text=True, timeout=600, **kw)
 
 
-def check_avoid(sim):
-    r = run([sim, "avoid", "--intent-episodes", "4", "--seed", "1000", "--baselines-only", "--json"])
+def check_avoid(sim, tmp):
+    cache = os.path.join(tmp, "outcomes.jsonl")
+    r = run([sim, "avoid", "--intent-episodes", "4", "--seed", "1000", "--baselines-only", "--json", "--cache", cache])
     assert r.returncode == 0, r.stderr[-2000:]
     out = json.loads(r.stdout)
     assert out["episodes"] == 0, out  # the standard episodes' keys stay theirs
@@ -34,6 +36,12 @@ def check_avoid(sim):
     assert sorted(j["per_case"]) == sorted(INTENT), j["per_case"]
     # Seed 1001 of each case: left alone it fails, the intended candidate succeeds (tests/sim/test_avoid_intent_slow).
     assert j["baselines"]["none"] == 0.0 and j["baselines"]["oracle"] == 1.0, j["baselines"]
+    # The truth stand-in attends the intended candidate's own map: it lands there, as the oracle does (the
+    # outcomes come from the cache the first run wrote).
+    r = run([sim, "avoid", "--intent-episodes", "4", "--seed", "1000", "--stand-in", "truth", "--table",
+             "models/correction-table.json", "--json", "--cache", cache])
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert json.loads(r.stdout)["intent"]["avoidance_rate"] == 1.0, r.stdout
     for bad in (["--episodes", "0"], ["--intent-episodes", "-1"], ["--intent-episodes", "100001"]):
         r = run([sim, "avoid", "--baselines-only"] + bad)
         assert r.returncode == 2, (bad, r.returncode, r.stderr)
@@ -73,8 +81,8 @@ def check_reminders(sim, tmp):
 
 def main():
     sim = sys.argv[1]
-    check_avoid(sim)
     with tempfile.TemporaryDirectory(prefix="h2rat-avoid-intent-") as tmp:
+        check_avoid(sim, tmp)
         check_reminders(sim, tmp)
     print("ok")
     return 0
