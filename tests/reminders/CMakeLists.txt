@@ -19,3 +19,8 @@ add_test(NAME reminders_dev_type_accuracy
                  --require-type-accuracy 0.85 --skip-if-missing
          WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
 set_tests_properties(reminders_dev_type_accuracy PROPERTIES LABELS slow TIMEOUT 300 SKIP_RETURN_CODE 77)
+
+add_test(NAME reminders_intent_dev
+         COMMAND ${_h2rat_py} ${CMAKE_CURRENT_SOURCE_DIR}/test_intent_dev.py
+         WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
+set_tests_properties(reminders_intent_dev PROPERTIES LABELS unit TIMEOUT 120)
