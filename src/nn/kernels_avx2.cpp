@@ -157,6 +157,10 @@ H2RAT_AVX2 inline void recurrent_rows(const float* A, int cols, const float* x, 
 // largest weight for int8) is far above a float sum's, so the float sums run over 64 columns before z.
 constexpr int kCompactBlock = 64;
 
+// How far ahead of the 16-bit products their weights are prefetched (on this project's Zen 3, 1 KiB took a pass over
+// fp16 panels from 7.9 to 7.35 us when W_hh was partly out of L2; 512 B to 2 KiB did about as well).
+constexpr int kPrefetchBytes = 1024;
+
 // fp16: each column's kPanelRows halves widened by vcvtph2ps.
 H2RAT_AVX2 inline void recurrent_rows_fp16(const std::uint16_t* A, int cols, const float* x, double* z) {
   constexpr int N = kPanelRows / 8;
@@ -168,6 +172,10 @@ H2RAT_AVX2 inline void recurrent_rows_fp16(const std::uint16_t* A, int cols, con
     for (int c = c0; c < c1; ++c) {
       const __m256 xc = _mm256_broadcast_ss(x + c);
       const __m128i* a = reinterpret_cast<const __m128i*>(A + static_cast<std::ptrdiff_t>(c) * kPanelRows);
+      // Half of W_hh's passes find it beyond L2 (it is as large as L2 in 16 bits): ask for the lines 8 columns
+      // ahead; past the panel's end that is the next panel in memory, harmless when the pass goes the other way.
+      _mm_prefetch(reinterpret_cast<const char*>(a) + kPrefetchBytes, _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(a) + kPrefetchBytes + 64, _MM_HINT_T0);
 #pragma GCC unroll 8
       for (int i = 0; i < N; ++i) acc[i] = _mm256_fmadd_ps(_mm256_cvtph_ps(_mm_load_si128(a + i)), xc, acc[i]);
     }
@@ -188,6 +196,7 @@ H2RAT_AVX2 inline void recurrent_rows_bf16(const std::uint32_t* A, int pairs, co
     for (int m = m0; m < m1; ++m) {
       const __m256 x0 = _mm256_broadcast_ss(x + 2 * m), x1 = _mm256_broadcast_ss(x + 2 * m + 1);
       const __m256i* a = reinterpret_cast<const __m256i*>(A + static_cast<std::ptrdiff_t>(m) * kPanelRows);
+      for (int l = 0; l < 4; ++l) _mm_prefetch(reinterpret_cast<const char*>(a) + 2 * kPrefetchBytes + 64 * l, _MM_HINT_T0);
 #pragma GCC unroll 8
       for (int i = 0; i < N; ++i) {
         const __m256i v = _mm256_load_si256(a + i);
@@ -324,6 +333,95 @@ H2RAT_AVX2 void lstm_cell(const double* z, int d, double* c, double* h, float* h
   }
 }
 
+// e^x of N vectors side by side, x clamped to [-87, 87] (2^n stays a normal float): tanh_ps's reduction and
+// degree-7 polynomial, ~1 float ulp.
+template <int N>
+H2RAT_AVX2 inline void exp_ps_n(__m256* x) {
+  const __m256 magic = _mm256_set1_ps(12582912.0f);  // 1.5 * 2^23
+  __m256 k[N], r[N];
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) {
+    x[i] = _mm256_min_ps(_mm256_max_ps(x[i], _mm256_set1_ps(-87.0f)), _mm256_set1_ps(87.0f));
+    k[i] = _mm256_fmadd_ps(x[i], _mm256_set1_ps(1.44269504088896341f), magic);
+  }
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) {
+    const __m256 n = _mm256_sub_ps(k[i], magic);
+    r[i] = _mm256_fnmadd_ps(n, _mm256_set1_ps(0.693359375f), x[i]);
+    r[i] = _mm256_fnmadd_ps(n, _mm256_set1_ps(-2.12194440e-4f), r[i]);
+  }
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) {
+    const __m256 r2 = _mm256_mul_ps(r[i], r[i]);
+    const __m256 lo = _mm256_fmadd_ps(pair_ps(r[i], 1.0f / 2, 1.0f / 6), r2, pair_ps(r[i], 1.0f, 1.0f));
+    const __m256 hi = _mm256_fmadd_ps(pair_ps(r[i], 1.0f / 720, 1.0f / 5040), r2, pair_ps(r[i], 1.0f / 24, 1.0f / 120));
+    const __m256 t = _mm256_fmadd_ps(hi, _mm256_mul_ps(r2, r2), lo);
+    const __m256i e = _mm256_slli_epi32(_mm256_add_epi32(_mm256_castps_si256(k[i]), _mm256_set1_epi32(127)), 23);
+    x[i] = _mm256_mul_ps(t, _mm256_castsi256_ps(e));
+  }
+}
+
+H2RAT_AVX2 inline __m256 load_float(const double* p) {
+  return _mm256_set_m128(_mm256_cvtpd_ps(_mm256_loadu_pd(p + 4)), _mm256_cvtpd_ps(_mm256_loadu_pd(p)));
+}
+
+H2RAT_AVX2 inline void store_double(double* p, __m256 v) {
+  _mm256_storeu_pd(p, _mm256_cvtps_pd(_mm256_castps256_ps128(v)));
+  _mm256_storeu_pd(p + 4, _mm256_cvtps_pd(_mm256_extractf128_ps(v, 1)));
+}
+
+// The element-wise step in float for a compact W_hh (kernels_avx512.cpp's lstm_cell_float, 8 units per vector):
+// the weights' rounding (2^-12 relative and more) is far above float's, so the gates need not be double; in
+// double this step cost about as much as two W_hh passes. G vectors of units side by side (see tanh_ps). Clamped
+// at +-87, a product of two e^x may overflow to inf, whose quotient is the right limit (0); no NaN arises.
+template <int G>
+H2RAT_AVX2 inline void cell_float_block(const double* z, int d, int j, double* c, double* h, float* h_float) {
+  const __m256 one = _mm256_set1_ps(1.0f), minus_one = _mm256_set1_ps(-1.0f), minus_two = _mm256_set1_ps(-2.0f);
+  __m256 e[4 * G], ec[G];
+#pragma GCC unroll 4
+  for (int g = 0; g < G; ++g) {
+    const int u = j + 8 * g;
+    e[4 * g + 0] = _mm256_mul_ps(minus_one, load_float(z + u));
+    e[4 * g + 1] = _mm256_mul_ps(minus_one, load_float(z + d + u));
+    e[4 * g + 2] = _mm256_mul_ps(minus_two, load_float(z + 2 * d + u));
+    e[4 * g + 3] = _mm256_mul_ps(minus_one, load_float(z + 3 * d + u));
+  }
+  exp_ps_n<4 * G>(e);
+  __m256 cn[G];
+#pragma GCC unroll 4
+  for (int g = 0; g < G; ++g) {
+    const __m256* eg = e + 4 * g;
+    const __m256 ig = _mm256_div_ps(_mm256_sub_ps(one, eg[2]), _mm256_mul_ps(_mm256_add_ps(one, eg[0]), _mm256_add_ps(one, eg[2])));
+    cn[g] = _mm256_add_ps(_mm256_div_ps(load_float(c + j + 8 * g), _mm256_add_ps(one, eg[1])), ig);
+    ec[g] = _mm256_mul_ps(minus_two, cn[g]);
+  }
+  exp_ps_n<G>(ec);
+#pragma GCC unroll 4
+  for (int g = 0; g < G; ++g) {
+    const int u = j + 8 * g;
+    const __m256 hn = _mm256_div_ps(_mm256_sub_ps(one, ec[g]),
+                                    _mm256_mul_ps(_mm256_add_ps(one, e[4 * g + 3]), _mm256_add_ps(one, ec[g])));
+    store_double(c + u, cn[g]);
+    store_double(h + u, hn);
+    _mm256_storeu_ps(h_float + u, hn);
+  }
+}
+
+H2RAT_AVX2 void lstm_cell_float(const double* z, int d, double* c, double* h, float* h_float) {
+  int j = 0;
+  for (; j + 16 <= d; j += 16) cell_float_block<2>(z, d, j, c, h, h_float);
+  for (; j + 8 <= d; j += 8) cell_float_block<1>(z, d, j, c, h, h_float);
+  auto sigmoid = [](float x) { return 1.0f / (1.0f + std::exp(-x)); };
+  for (; j < d; ++j) {
+    const float cj = sigmoid(static_cast<float>(z[d + j])) * static_cast<float>(c[j]) +
+                     sigmoid(static_cast<float>(z[j])) * std::tanh(static_cast<float>(z[2 * d + j]));
+    const float hj = sigmoid(static_cast<float>(z[3 * d + j])) * std::tanh(cj);
+    c[j] = cj;
+    h[j] = hj;
+    h_float[j] = hj;
+  }
+}
+
 }  // namespace
 
 H2RAT_AVX2 void gemv(const float* A, int rows, int cols, int lda, const float* x, float* y,
@@ -364,22 +462,37 @@ H2RAT_AVX2 void lstm(const Weights& w, const std::int32_t* ids, int count, Scrat
   }
   for (; t < count; ++t) {
     const double* p = w.input_table.data() + static_cast<std::ptrdiff_t>(ids[t]) * G;
+    // Explicit vectors: these loops are not vectorised at -O2 (z and p could alias).
+    int r = 0;
     if (have_recurrent) {
-      for (int r = 0; r < G; ++r) z[r] += p[r];
+      for (; r + 4 <= G; r += 4) _mm256_storeu_pd(z + r, _mm256_add_pd(_mm256_loadu_pd(z + r), _mm256_loadu_pd(p + r)));
+      for (; r < G; ++r) z[r] += p[r];
       have_recurrent = false;
     } else {
-      for (int r = 0; r < G; ++r) z[r] = p[r];
+      for (; r + 4 <= G; r += 4) _mm256_storeu_pd(z + r, _mm256_loadu_pd(p + r));
+      for (; r < G; ++r) z[r] = p[r];
     }
     if (t > 1 || (t == 1 && w.first_word.size() == 0)) {
+      // The next word's column of the input table (8 d doubles, from anywhere in a table of several MiB) is
+      // fetched while this word's product runs: one cache line per panel and column block.
+      const char* next = t + 1 < count ? reinterpret_cast<const char*>(w.input_table.data() +
+                                                                      static_cast<std::ptrdiff_t>(ids[t + 1]) * G)
+                                       : nullptr;
+      const int lines = G * 8 / 64;
       // W_hh h, panel by panel, in alternating directions: W_hh (1 MiB at d = 256) is larger than a core's
       // L2, so a pass in one direction evicts its own beginning; the way back starts on the panels still in
       // L2 from the pass before.
       for (int q = 0; q < panels; ++q) {
         const int panel = (t & 1) ? q : panels - 1 - q;
+        if (next)
+          for (int l = q * lines / panels; l < (q + 1) * lines / panels; ++l) _mm_prefetch(next + 64 * l, _MM_HINT_T0);
         recurrent_panel(w, panel, h_float, z + panel * kPanelRows);
       }
     }
-    lstm_cell(z, d, c, h, h_float);
+    if (w.precision == Recurrent::fp32)
+      lstm_cell(z, d, c, h, h_float);
+    else
+      lstm_cell_float(z, d, c, h, h_float);
   }
   for (int j = 0; j < d; ++j) s.u[j] = h_float[j];
 }
