@@ -240,7 +240,7 @@ void Attention(benchmark::State& state, h2rat::nn::Kernel kernel) {
     s.u = R;
     h2rat::nn::attend(w, f, 0, 0, p1.data(), s);
     h2rat::nn::attend(w, f, 1, 0, p2.data(), s);
-    h2rat::nn::answer(w, s, probabilities.data());
+    h2rat::nn::answer(w, f, s, probabilities.data());
     lat.stop();
     benchmark::DoNotOptimize(probabilities.data());
   }

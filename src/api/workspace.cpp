@@ -32,15 +32,20 @@ Workspace::Workspace(Workspace&&) noexcept = default;
 Workspace& Workspace::operator=(Workspace&&) noexcept = default;
 
 int focus_regions(const std::array<float, kNumRegions>& p, std::array<FocusRegion, kMaxFocus>& out) noexcept {
-  std::array<bool, kNumRegions> taken{};
+  // One pass keeping the kMaxFocus best so far, highest first: a later region moves ahead only of strictly lower
+  // weights, so ties keep the lower index first.
+  std::array<int, kMaxFocus> top{};
   int n = 0;
-  for (; n < kMaxFocus; ++n) {
-    int best = -1;
-    for (int r = 0; r < kNumRegions; ++r)
-      if (!taken[r] && p[r] > 0.f && (best < 0 || p[r] > p[best])) best = r;
-    if (best < 0) break;
-    taken[best] = true;
-    FocusRegion& f = out[n];
+  for (int r = 0; r < kNumRegions; ++r) {
+    const float v = p[r];
+    if (!(v > 0.f) || (n == kMaxFocus && !(v > p[top[n - 1]]))) continue;
+    int i = n < kMaxFocus ? n++ : n - 1;
+    for (; i > 0 && v > p[top[i - 1]]; --i) top[i] = top[i - 1];
+    top[i] = r;
+  }
+  for (int i = 0; i < n; ++i) {
+    const int best = top[i];
+    FocusRegion& f = out[i];
     f.row = best / kGridSize;
     f.col = best % kGridSize;
     f.weight = p[best];
@@ -151,7 +156,7 @@ Status Workspace::assess(const EncodedFrame& frame, std::string_view reminder, A
   nn::run_lstm(w, ids.data(), tokens.count, s);
   nn::attend(w, data_of(frame).features, 0, border, a.attention_layer1.data(), s);
   nn::attend(w, data_of(frame).features, 1, border, a.attention.data(), s);
-  nn::answer(w, s, a.probabilities.data());
+  nn::answer(w, data_of(frame).features, s, a.probabilities.data());
   int best = 0;
   for (int i = 1; i < kNumTypes; ++i)
     if (a.probabilities[i] > a.probabilities[best]) best = i;

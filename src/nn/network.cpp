@@ -280,6 +280,9 @@ void FrameFeatures::resize(const ModelDims& dims) {
   for (auto& p : projected_exp) p.setOnes(dims.attention_dim, kNumRegions);
   for (auto& p : projected_exp_t) p.setOnes(kRegionStride, dims.attention_dim);
   exp_exact.fill(false);
+  for (int l = 0; l < kAttentionLayers; ++l)
+    query_image[l].setZero(l > 0 ? dims.attention_dim : 0, l > 0 ? kNumRegions : 0);
+  answer_image.setZero(kNumTypes, kNumRegions);
 }
 
 void Scratch::resize(const ModelDims& dims) {
@@ -296,6 +299,7 @@ void Scratch::resize(const ModelDims& dims) {
   exp_q.setZero(k);
   v.setZero(d);
   scores.setZero(kNumRegions);
+  attention_sum.setZero(kNumRegions);
   logits.setZero(kNumTypes);
   const int window = dims.context_kernel * dims.context_kernel;
   hidden.setZero(window ? k : 0, window ? kNumRegions : 0);
@@ -314,7 +318,9 @@ void encode_frame(const Weights& w, const float* features, FrameFeatures& out) n
     out.exp_exact[l] = out.projected[l].cwiseAbs().maxCoeff() <= kExpFormLimit;
     out.projected_exp[l] = (2.f * out.projected[l].array().max(-kExpFormLimit).min(kExpFormLimit)).exp().matrix();
     out.projected_exp_t[l].topRows(kNumRegions) = out.projected_exp[l].transpose();
+    if (l > 0) tiled_product(w.attention[l].reminder, out.V, out.query_image[l]);
   }
+  tiled_product(w.answer, out.V, out.answer_image);
 }
 
 namespace {
@@ -493,8 +499,6 @@ void add_window_sums(int kernel, Scratch& s, Dot dot) {
 }
 
 void context_scores(const AttentionWeights& a, const FrameFeatures& frame, int layer, int kernel, Scratch& s) {
-  s.q.noalias() = a.reminder * s.u;
-  s.q += a.reminder_bias;
   for_each_hidden(frame, layer, s, [&](Eigen::Index j, const auto& h) { s.hidden.col(j) = h; });
   s.scores.noalias() = s.hidden.transpose() * a.score;
   s.scores.array() += a.score_bias;
@@ -504,13 +508,11 @@ void context_scores(const AttentionWeights& a, const FrameFeatures& frame, int l
 
 // The same on the SIMD kernels, in the exponential form only: W_P h_j and every C_o h_j for all regions in one
 // pass over h (never stored), vectorised over regions. Returns false (nothing written) where that form is not
-// exact; the caller then runs context_scores.
+// exact; the caller then runs context_scores. q is in s.q.
 bool context_scores_simd(const Weights& w, const AttentionWeights& a, const FrameFeatures& frame, int layer,
                          Scratch& s) {
-  const int d = w.dims.hidden_dim, k = w.dims.attention_dim, kernel = w.dims.context_kernel;
+  const int k = w.dims.attention_dim, kernel = w.dims.context_kernel;
   if (!frame.exp_exact[layer]) return false;
-  s.q = a.reminder_bias;
-  avx2::gemv(a.reminder.data(), k, d, k, s.u.data(), s.q.data(), true);
   if (!avx2::exp_twice(s.q.data(), k, s.exp_q.data())) return false;
   const int rows = 1 + kernel * kernel;
   if (w.kernel == Kernel::avx512)
@@ -533,19 +535,26 @@ void attend(const Weights& w, const FrameFeatures& frame, int layer, int border,
   const int d = w.dims.hidden_dim, k = w.dims.attention_dim;
   const bool simd = w.kernel != Kernel::generic;
   // score_j = W_P tanh(W_I V_j + q) + b_P with q = W_Q u + b_Q: the frame half W_I V was computed by
-  // encode_frame, the reminder half q is one GEMV.
+  // encode_frame, the reminder half q is one GEMV. On the SIMD kernels u = u_0 + V sum stays unformed:
+  // q = W_Q u_0 + (W_Q V) sum + b_Q, a [k, d] and a [k, 196] product where forming u would add a [d, 196] one per
+  // layer (V: 196 KiB at d = 256, not in L2 after the LSTM has streamed W_hh).
+  if (simd) {
+    s.q = a.reminder_bias;
+    avx2::gemv(a.reminder.data(), k, d, k, s.u.data(), s.q.data(), true);
+    if (layer > 0)
+      avx2::gemv(frame.query_image[layer].data(), k, kNumRegions, k, s.attention_sum.data(), s.q.data(), true);
+  } else {
+    s.q.noalias() = a.reminder * s.u;
+    s.q += a.reminder_bias;
+  }
   if (w.dims.context_kernel > 0) {
     if (!simd || !context_scores_simd(w, a, frame, layer, s)) context_scores(a, frame, layer, w.dims.context_kernel, s);
   } else if (simd) {
-    s.q = a.reminder_bias;
-    avx2::gemv(a.reminder.data(), k, d, k, s.u.data(), s.q.data(), true);
     if (!frame.exp_exact[layer] ||
         !avx2::attention_scores_exp(frame.projected_exp[layer].data(), k, s.q.data(), a.score.data(), a.score_bias,
                                     s.exp_q.data(), s.scores.data()))
       avx2::attention_scores(projected.data(), k, s.q.data(), a.score.data(), a.score_bias, s.scores.data());
   } else {
-    s.q.noalias() = a.reminder * s.u;
-    s.q += a.reminder_bias;
     for_each_hidden(frame, layer, s,
                     [&](Eigen::Index j, const auto& h) { s.scores[j] = a.score.dot(h) + a.score_bias; });
   }
@@ -553,18 +562,21 @@ void attend(const Weights& w, const FrameFeatures& frame, int layer, int border,
   p = s.scores;
   softmax(attention, kNumRegions);
   border_filter(attention, border);
-  // u_next = V p + u.
   if (simd) {
-    avx2::gemv(frame.V.data(), d, kNumRegions, d, attention, s.u.data(), true);
+    if (layer == 0)
+      s.attention_sum = p;
+    else
+      s.attention_sum += p;
   } else {
-    s.v.noalias() = frame.V * p;
+    s.v.noalias() = frame.V * p;  // u_next = V p + u
     s.u += s.v;
   }
 }
 
-void answer(const Weights& w, Scratch& s, float* probabilities) noexcept {
+void answer(const Weights& w, const FrameFeatures& frame, Scratch& s, float* probabilities) noexcept {
   s.logits.noalias() = w.answer * s.u;
   s.logits += w.answer_bias;
+  if (w.kernel != Kernel::generic) s.logits.noalias() += frame.answer_image * s.attention_sum;  // see attend
   for (int i = 0; i < kNumTypes; ++i) probabilities[i] = s.logits[i];
   softmax(probabilities, kNumTypes);
 }
@@ -627,7 +639,7 @@ RecurrentProbe probe_recurrent(Weights& w, Recurrent candidate) {
     run_lstm(w, ids.data(), static_cast<int>(ids.size()), s);
     attend(w, frame, 0, 0, p1, s);
     attend(w, frame, 1, 0, p2, s);
-    answer(w, s, probabilities);
+    answer(w, frame, s, probabilities);
   };
   for (int f = 0; f < kFrames; ++f) {
     // pool5-like: a rectified normal (Box-Muller), half zeros, as the benchmarks' synthetic frames.

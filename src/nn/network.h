@@ -185,6 +185,10 @@ struct FrameFeatures {
   // with ones (finite; the padded regions' results are never read), for the SIMD kernels that vectorise over regions (context attention).
   std::array<Matrix, kAttentionLayers> projected_exp_t;
   std::array<bool, kAttentionLayers> exp_exact{};
+  // The SIMD kernels never form u_l = u_0 + V (p_0 + ... + p_(l-1)) (see attend): W_Q^l V [k, 196] for l >= 1
+  // (entry 0 stays empty) and W_u V [4, 196] turn the V-sized products per layer into these smaller ones.
+  std::array<Matrix, kAttentionLayers> query_image;
+  Matrix answer_image;
   void resize(const ModelDims& dims);
 };
 
@@ -203,6 +207,7 @@ struct Scratch {
   Vector u, q, v;         // attention query [d], W_Q u + b_Q [k], attended image vector [d]
   Vector exp_q;           // e^(2q) [k]
   Vector scores;          // [196]
+  Vector attention_sum;   // SIMD kernels: p_0 + ... + p_l of the layers attended so far [196] (see attend)
   Vector logits;          // [4]
   Matrix hidden;          // h of every region [k, 196], kept only for a context term (else empty)
   Matrix context_dots;    // C h [K*K, 196]: each window offset's weights against each region's h
@@ -217,13 +222,15 @@ void encode_frame(const Weights& w, const float* features, FrameFeatures& out) n
 // float, in s.u (the first attention layer's query u0 = R).
 void run_lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) noexcept;
 
-// One attention layer: with u in s.u, writes the (border-filtered) distribution over the regions to
-// `attention` and replaces s.u by v + u.
+// One attention layer (call for layers 0, 1, ... in order, after run_lstm): writes the (border-filtered)
+// distribution over the regions to `attention`. The query is u_l = u_0 + V (p_0 + ... + p_(l-1)) (u_0 = R, the
+// paper's v + u per layer). The portable kernel keeps u_l in s.u; the SIMD kernels leave u_0 there and keep the sum
+// of the p in s.attention_sum, reading W_Q^l V and W_u V from the frame instead of V (half the bytes per layer).
 void attend(const Weights& w, const FrameFeatures& frame, int layer, int border, float* attention,
             Scratch& s) noexcept;
 
-// softmax(W_u u + b_u) into probabilities[4].
-void answer(const Weights& w, Scratch& s, float* probabilities) noexcept;
+// softmax(W_u u + b_u) into probabilities[4], u the query after the last layer.
+void answer(const Weights& w, const FrameFeatures& frame, Scratch& s, float* probabilities) noexcept;
 
 // Numerically stable softmax of n values, in place.
 void softmax(float* values, int n) noexcept;

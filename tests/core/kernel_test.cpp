@@ -143,7 +143,7 @@ Outputs run(const nn::Weights& w, const nn::FrameFeatures& frame, const std::vec
   o.R.assign(s.u.data(), s.u.data() + s.u.size());
   nn::attend(w, frame, 0, 0, o.p1.data(), s);
   nn::attend(w, frame, 1, 1, o.p2.data(), s);
-  nn::answer(w, s, o.probabilities.data());
+  nn::answer(w, frame, s, o.probabilities.data());
   return o;
 }
 
