@@ -584,32 +584,46 @@ H2RAT_AVX2 inline __m256 exp_ps(__m256 y) {
   return _mm256_mul_ps(t, _mm256_castsi256_ps(e));
 }
 
-// dots for R score rows and the 8 regions from j: h computed once per feature i, R accumulators.
+// dots for R score rows and the 8 regions from j: h computed once per feature i, R accumulators. The h of kAhead
+// features are computed into a buffer before their products: computed in the product loop, each h's chain of
+// dependent steps (multiply-add, reciprocal, Newton step, multiply: ~20 cycles) held its R multiply-adds back,
+// and the loop ran at ~12 cycles per feature; apart, the h loop's iterations are independent and the product
+// loop is bound by its R multiply-adds alone.
 template <int R>
 H2RAT_AVX2 inline void dots_block(const float* pe_t, int k, const float* exp_q, const float* rows, int j,
                                   float* dots) {
+  constexpr int kAhead = 32;
   const __m256 one = _mm256_set1_ps(1.0f), two = _mm256_set1_ps(2.0f);
+  alignas(32) float hidden[kAhead * 8];
   __m256 acc[R];
 #pragma GCC unroll 16
   for (int o = 0; o < R; ++o) acc[o] = _mm256_setzero_ps();
-  for (int i = 0; i < k; ++i) {
-    const __m256 x = _mm256_mul_ps(_mm256_loadu_ps(pe_t + static_cast<std::ptrdiff_t>(i) * kRegionStride + j),
-                                   _mm256_broadcast_ss(exp_q + i));
-    const __m256 den = _mm256_add_ps(x, one);
-    __m256 inv = _mm256_rcp_ps(den);
-    inv = _mm256_mul_ps(inv, _mm256_fnmadd_ps(den, inv, two));
-    const __m256 h = _mm256_mul_ps(_mm256_sub_ps(x, one), inv);
+  for (int i0 = 0; i0 < k; i0 += kAhead) {
+    const int n = k - i0 < kAhead ? k - i0 : kAhead;
+    for (int i = 0; i < n; ++i) {
+      const __m256 x = _mm256_mul_ps(_mm256_loadu_ps(pe_t + static_cast<std::ptrdiff_t>(i0 + i) * kRegionStride + j),
+                                     _mm256_broadcast_ss(exp_q + i0 + i));
+      const __m256 den = _mm256_add_ps(x, one);
+      __m256 inv = _mm256_rcp_ps(den);
+      inv = _mm256_mul_ps(inv, _mm256_fnmadd_ps(den, inv, two));
+      _mm256_store_ps(hidden + 8 * i, _mm256_mul_ps(_mm256_sub_ps(x, one), inv));
+    }
+    const float* r = rows + i0;
+    for (int i = 0; i < n; ++i) {
+      const __m256 h = _mm256_load_ps(hidden + 8 * i);
 #pragma GCC unroll 16
-    for (int o = 0; o < R; ++o)
-      acc[o] = _mm256_fmadd_ps(_mm256_broadcast_ss(rows + static_cast<std::ptrdiff_t>(o) * k + i), h, acc[o]);
+      for (int o = 0; o < R; ++o)
+        acc[o] = _mm256_fmadd_ps(_mm256_broadcast_ss(r + static_cast<std::ptrdiff_t>(o) * k + i), h, acc[o]);
+    }
   }
 #pragma GCC unroll 16
   for (int o = 0; o < R; ++o) _mm256_storeu_ps(dots + static_cast<std::ptrdiff_t>(o) * kRegionStride + j, acc[o]);
 }
 
+// Every region in blocks of 8: up to 200, the last block's 4 padding regions included (never read).
 template <int R>
 H2RAT_AVX2 void dots_rows(const float* pe_t, int k, const float* exp_q, const float* rows, float* dots) {
-  for (int j = 0; j < kRegionStride; j += 8) dots_block<R>(pe_t, k, exp_q, rows, j, dots);
+  for (int j = 0; j < kNumRegions; j += 8) dots_block<R>(pe_t, k, exp_q, rows, j, dots);
 }
 
 }  // namespace
