@@ -19,6 +19,12 @@ void lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) noex
 // y = A x (accumulate = false) or y += A x: A is column-major [rows, cols] with leading dimension lda.
 void gemv(const float* A, int rows, int cols, int lda, const float* x, float* y, bool accumulate) noexcept;
 
+// The same with A in IEEE half (widened by F16C), lda a multiple of 8.
+void gemv_fp16(const std::uint16_t* A, int rows, int cols, int lda, const float* x, float* y, bool accumulate) noexcept;
+
+// softmax of n values in place (nn::softmax's contract, its exp vectorised).
+void softmax(float* values, int n) noexcept;
+
 // scores[j] = score . tanh(projected[:, j] + q) + bias for the 196 regions; projected is [k, 196]
 // column-major.
 void attention_scores(const float* projected, int k, const float* q, const float* score, float bias,

@@ -436,6 +436,65 @@ H2RAT_AVX2 void gemv(const float* A, int rows, int cols, int lda, const float* x
   }
 }
 
+namespace {
+
+template <int N>
+H2RAT_AVX2 inline void gemv_fp16_rows(const std::uint16_t* A, int cols, std::ptrdiff_t lda, const float* x, float* y,
+                                      bool accumulate) {
+  __m256 acc[N];
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) acc[i] = accumulate ? _mm256_loadu_ps(y + 8 * i) : _mm256_setzero_ps();
+  for (int c = 0; c < cols; ++c) {
+    const __m256 xc = _mm256_broadcast_ss(x + c);
+    const __m128i* a = reinterpret_cast<const __m128i*>(A + c * lda);
+#pragma GCC unroll 8
+    for (int i = 0; i < N; ++i) acc[i] = _mm256_fmadd_ps(_mm256_cvtph_ps(_mm_loadu_si128(a + i)), xc, acc[i]);
+  }
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) _mm256_storeu_ps(y + 8 * i, acc[i]);
+}
+
+}  // namespace
+
+H2RAT_AVX2 void gemv_fp16(const std::uint16_t* A, int rows, int cols, int lda, const float* x, float* y,
+                          bool accumulate) noexcept {
+  int r = 0;
+  for (; r + 64 <= rows; r += 64) gemv_fp16_rows<8>(A + r, cols, lda, x, y + r, accumulate);
+  for (; r + 8 <= rows; r += 8) gemv_fp16_rows<1>(A + r, cols, lda, x, y + r, accumulate);
+  for (; r < rows; ++r) {
+    float sum = accumulate ? y[r] : 0.f;
+    for (int c = 0; c < cols; ++c) sum += _cvtsh_ss(A[static_cast<std::ptrdiff_t>(c) * lda + r]) * x[c];
+    y[r] = sum;
+  }
+}
+
+H2RAT_AVX2 void softmax(float* values, int n) noexcept {
+  __m256 top8 = _mm256_set1_ps(values[0]);
+  int i = 0;
+  for (; i + 8 <= n; i += 8) top8 = _mm256_max_ps(top8, _mm256_loadu_ps(values + i));
+  alignas(32) float lanes[8];
+  _mm256_store_ps(lanes, top8);
+  float top = lanes[0];
+  for (int l = 1; l < 8; ++l) top = top > lanes[l] ? top : lanes[l];
+  for (; i < n; ++i) top = top > values[i] ? top : values[i];
+  const __m256 shift = _mm256_set1_ps(top);
+  __m256 sum8 = _mm256_setzero_ps();
+  for (i = 0; i + 8 <= n; i += 8) {
+    __m256 e[1] = {_mm256_sub_ps(_mm256_loadu_ps(values + i), shift)};
+    exp_ps_n<1>(e);
+    _mm256_storeu_ps(values + i, e[0]);
+    sum8 = _mm256_add_ps(sum8, e[0]);
+  }
+  double sum = horizontal_sum(sum8);
+  for (; i < n; ++i) {
+    values[i] = std::exp(values[i] - top);
+    sum += values[i];
+  }
+  const __m256 scale = _mm256_set1_ps(static_cast<float>(1.0 / sum));
+  for (i = 0; i + 8 <= n; i += 8) _mm256_storeu_ps(values + i, _mm256_mul_ps(_mm256_loadu_ps(values + i), scale));
+  for (; i < n; ++i) values[i] *= static_cast<float>(1.0 / sum);
+}
+
 H2RAT_AVX2 void lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) noexcept {
   const int d = w.dims.hidden_dim, G = 4 * d;
   const int panels = w.gate_rows / kPanelRows;
@@ -667,6 +726,8 @@ void gemv(const float*, int, int, int, const float*, float*, bool) noexcept {}
 void attention_scores(const float*, int, const float*, const float*, float, float*) noexcept {}
 bool attention_scores_exp(const float*, int, const float*, const float*, float, float*, float*) noexcept { return false; }
 bool exp_twice(const float*, int, float*) noexcept { return false; }
+void gemv_fp16(const std::uint16_t*, int, int, int, const float*, float*, bool) noexcept {}
+void softmax(float*, int) noexcept {}
 void attention_dots_exp(const float*, int, const float*, const float*, int, float*) noexcept {}
 
 #endif

@@ -220,6 +220,8 @@ void keep_only_recurrent(Weights& w) {
     w.recurrent_int8 = AlignedArray<std::int8_t>();
     w.recurrent_scale = AlignedFloats();
   }
+  if (w.precision == Recurrent::fp32)
+    for (AttentionWeights& a : w.attention) a.reminder_fp16 = AlignedArray<std::uint16_t>();
 }
 
 double recurrent_pass_bytes(const Weights& w) noexcept {
@@ -239,6 +241,10 @@ void prepare_attention(Weights& w) {
     for (int i = 0; i < k; ++i) rows[i] = a.score[i];
     for (int o = 0; o < window; ++o)
       for (int i = 0; i < k; ++i) rows[static_cast<std::size_t>(1 + o) * k + i] = a.context(o, i);
+    const int k8 = (k + 7) / 8 * 8, d = static_cast<int>(a.reminder.cols());
+    a.reminder_fp16 = AlignedArray<std::uint16_t>(static_cast<std::size_t>(k8) * d);  // padding rows stay 0
+    for (int c = 0; c < d; ++c)
+      for (int i = 0; i < k; ++i) a.reminder_fp16.data()[static_cast<std::size_t>(c) * k8 + i] = round_to_fp16(a.reminder(i, c));
   }
 }
 
@@ -538,11 +544,20 @@ void attend(const Weights& w, const FrameFeatures& frame, int layer, int border,
   // encode_frame, the reminder half q is one GEMV. On the SIMD kernels u = u_0 + V sum stays unformed:
   // q = W_Q u_0 + (W_Q V) sum + b_Q, a [k, d] and a [k, 196] product where forming u would add a [d, 196] one per
   // layer (V: 196 KiB at d = 256, not in L2 after the LSTM has streamed W_hh).
+  const bool half = w.precision != Recurrent::fp32 && a.reminder_fp16.size() > 0;
   if (simd) {
     s.q = a.reminder_bias;
-    avx2::gemv(a.reminder.data(), k, d, k, s.u.data(), s.q.data(), true);
+    if (half)
+      avx2::gemv_fp16(a.reminder_fp16.data(), k, d, (k + 7) / 8 * 8, s.u.data(), s.q.data(), true);
+    else
+      avx2::gemv(a.reminder.data(), k, d, k, s.u.data(), s.q.data(), true);
     if (layer > 0)
       avx2::gemv(frame.query_image[layer].data(), k, kNumRegions, k, s.attention_sum.data(), s.q.data(), true);
+  } else if (half) {
+    const int k8 = (k + 7) / 8 * 8;
+    s.q = a.reminder_bias;
+    for (int c = 0; c < d; ++c)
+      for (int i = 0; i < k; ++i) s.q[i] += fp16_to_float(a.reminder_fp16.data()[static_cast<std::size_t>(c) * k8 + i]) * s.u[c];
   } else {
     s.q.noalias() = a.reminder * s.u;
     s.q += a.reminder_bias;
@@ -560,7 +575,10 @@ void attend(const Weights& w, const FrameFeatures& frame, int layer, int border,
   }
   Eigen::Map<Vector> p(attention, kNumRegions);
   p = s.scores;
-  softmax(attention, kNumRegions);
+  if (simd)
+    avx2::softmax(attention, kNumRegions);
+  else
+    softmax(attention, kNumRegions);
   border_filter(attention, border);
   if (simd) {
     if (layer == 0)

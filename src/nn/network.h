@@ -74,6 +74,10 @@ struct AttentionWeights {
   Matrix context;         // C [K*K, k]: row a*K + b weighs h of the region (row + a - K/2, col + b - K/2)
   // W_P and C stacked, row-major [1 + K*K, k] (row 0 = W_P): what the SIMD context kernels multiply h by.
   AlignedFloats score_rows;
+  // W_Q in IEEE half, column-major with each column padded to a multiple of 8 rows: what q = W_Q u + b_Q reads
+  // when W_hh is compact (Weights::precision), so the attention's largest weights also take half the bytes; made
+  // by prepare_attention, freed by keep_only_recurrent for fp32.
+  AlignedArray<std::uint16_t> reminder_fp16;
 };
 
 
@@ -141,7 +145,7 @@ struct Weights {
 void pack_recurrent(const float* weight_hh, Weights& w);
 // Makes the fp16, bf16 or int8 panels from w.recurrent (which stays); does not change w.precision.
 void pack_compact_recurrent(Weights& w, Recurrent precision);
-// Frees the panels of every precision but w.precision.
+// Frees the panels of every precision but w.precision (and the half W_Q for fp32).
 void keep_only_recurrent(Weights& w);
 // An IEEE half's value (the portable kernel's widening of the fp16 panels).
 float fp16_to_float(std::uint16_t half) noexcept;
@@ -164,7 +168,7 @@ constexpr double kMaxFirstWordTableBytes = 64.0 * 1024 * 1024;
 // exceed kMaxFirstWordTableBytes.
 void build_first_word_table(Weights& w);
 
-// Fills each layer's score_rows from its score and context weights (call after they are set).
+// Fills each layer's score_rows and reminder_fp16 from its weights (call after they are set).
 void prepare_attention(Weights& w);
 
 // Builds the input table from the row-major PyTorch tensors embedding [V, E], W_ih [4d, E], b_ih, b_hh [4d].

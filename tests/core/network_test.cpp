@@ -2,6 +2,7 @@
 // truncation, determinism and sharing one Model between threads.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <thread>
@@ -77,6 +78,35 @@ TEST(Network, FocusRegionsAreTheTopAttentionWithPixelBoxes) {
     EXPECT_EQ(r.row * kGridSize + r.col, order[i]);
     EXPECT_EQ(r.weight, a.attention[order[i]]);
     EXPECT_EQ(r.box, (std::array<int, 4>{32 * r.col, 32 * r.row, 32 * r.col + 32, 32 * r.row + 32}));
+  }
+}
+
+// focus_regions against a stable sort: ties keep the lower region first, only positive weights count, fewer than
+// kMaxFocus of them leave the rest empty. Seeded draws from a few levels, so ties are common.
+TEST(Network, FocusRegionsOrderTiesAndZeros) {
+  std::uint32_t state = 12345;
+  auto next = [&state] { return state = state * 1664525u + 1013904223u; };
+  for (int trial = 0; trial < 200; ++trial) {
+    std::array<float, kNumRegions> p{};
+    const int positives = trial % 4 == 0 ? static_cast<int>(next() >> 29) : kNumRegions;  // 0..7 or all
+    for (int r = 0; r < kNumRegions; ++r) p[r] = 0.f;
+    for (int n = 0; n < positives; ++n) p[(next() >> 8) % kNumRegions] = 0.125f * static_cast<float>(1 + (next() >> 29));
+    if (trial % 7 == 0) p[(next() >> 8) % kNumRegions] = -1.f;
+    std::vector<int> order;
+    for (int r = 0; r < kNumRegions; ++r)
+      if (p[r] > 0.f) order.push_back(r);
+    std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return p[x] > p[y]; });
+    std::array<FocusRegion, kMaxFocus> out{};
+    const int n = focus_regions(p, out);
+    ASSERT_EQ(n, std::min<int>(kMaxFocus, static_cast<int>(order.size()))) << trial;
+    for (int i = 0; i < kMaxFocus; ++i) {
+      if (i < n) {
+        EXPECT_EQ(out[i].row * kGridSize + out[i].col, order[i]) << trial << " " << i;
+        EXPECT_EQ(out[i].weight, p[order[i]]);
+      } else {
+        EXPECT_EQ(out[i].weight, 0.f);
+      }
+    }
   }
 }
 
