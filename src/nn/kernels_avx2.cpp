@@ -643,46 +643,62 @@ H2RAT_AVX2 inline __m256 exp_ps(__m256 y) {
   return _mm256_mul_ps(t, _mm256_castsi256_ps(e));
 }
 
-// dots for R score rows and the 8 regions from j: h computed once per feature i, R accumulators. The h of kAhead
-// features are computed into a buffer before their products: computed in the product loop, each h's chain of
-// dependent steps (multiply-add, reciprocal, Newton step, multiply: ~20 cycles) held its R multiply-adds back,
-// and the loop ran at ~12 cycles per feature; apart, the h loop's iterations are independent and the product
-// loop is bound by its R multiply-adds alone.
+// dots for R score rows and the 8 regions from j, with h = (X - 1) / (X + 1) = 1 - 2 / (X + 1): the block
+// accumulates sum_i r_oi / (X_i + 1) and its dots are row_sum_o - 2 acc_o (the row sums passed in), so an h costs
+// a multiply-add, the reciprocal estimate and its Newton step. The 1 / (X + 1) of kAhead features are computed
+// into a buffer before their products: computed in the product loop, each one's chain of dependent steps held
+// its R multiply-adds back (the loop ran at ~12 cycles per feature); apart, the first loop's iterations are
+// independent and the second is bound by its R multiply-adds alone.
 template <int R>
-H2RAT_AVX2 inline void dots_block(const float* pe_t, int k, const float* exp_q, const float* rows, int j,
-                                  float* dots) {
-  constexpr int kAhead = 32;
+H2RAT_AVX2 inline void dots_block(const float* pe_t, int k, const float* exp_q, const float* rows,
+                                  const float* row_sums, int j, float* dots) {
+  constexpr int kAhead = 32, kAheadLines = 16;
   const __m256 one = _mm256_set1_ps(1.0f), two = _mm256_set1_ps(2.0f);
-  alignas(32) float hidden[kAhead * 8];
+  alignas(32) float inverse[kAhead * 8];
   __m256 acc[R];
 #pragma GCC unroll 16
   for (int o = 0; o < R; ++o) acc[o] = _mm256_setzero_ps();
   for (int i0 = 0; i0 < k; i0 += kAhead) {
     const int n = k - i0 < kAhead ? k - i0 : kAhead;
     for (int i = 0; i < n; ++i) {
-      const __m256 x = _mm256_mul_ps(_mm256_loadu_ps(pe_t + static_cast<std::ptrdiff_t>(i0 + i) * kRegionStride + j),
-                                     _mm256_broadcast_ss(exp_q + i0 + i));
-      const __m256 den = _mm256_add_ps(x, one);
-      __m256 inv = _mm256_rcp_ps(den);
-      inv = _mm256_mul_ps(inv, _mm256_fnmadd_ps(den, inv, two));
-      _mm256_store_ps(hidden + 8 * i, _mm256_mul_ps(_mm256_sub_ps(x, one), inv));
+      // The frame's e^(2 W_I V) is read down a column of 8 regions, one line per feature 832 bytes apart, and
+      // is out of L2 once the LSTM has streamed W_hh: fetched kAheadLines features ahead.
+      _mm_prefetch(reinterpret_cast<const char*>(pe_t + static_cast<std::ptrdiff_t>(i0 + i + kAheadLines) * kRegionStride + j),
+                   _MM_HINT_T0);
+      const __m256 den = _mm256_fmadd_ps(_mm256_loadu_ps(pe_t + static_cast<std::ptrdiff_t>(i0 + i) * kRegionStride + j),
+                                         _mm256_broadcast_ss(exp_q + i0 + i), one);
+      const __m256 inv = _mm256_rcp_ps(den);
+      _mm256_store_ps(inverse + 8 * i, _mm256_mul_ps(inv, _mm256_fnmadd_ps(den, inv, two)));
     }
     const float* r = rows + i0;
     for (int i = 0; i < n; ++i) {
-      const __m256 h = _mm256_load_ps(hidden + 8 * i);
+      const __m256 inv = _mm256_load_ps(inverse + 8 * i);
 #pragma GCC unroll 16
       for (int o = 0; o < R; ++o)
-        acc[o] = _mm256_fmadd_ps(_mm256_broadcast_ss(r + static_cast<std::ptrdiff_t>(o) * k + i), h, acc[o]);
+        acc[o] = _mm256_fmadd_ps(_mm256_broadcast_ss(r + static_cast<std::ptrdiff_t>(o) * k + i), inv, acc[o]);
     }
   }
+  const __m256 minus_two = _mm256_set1_ps(-2.0f);
 #pragma GCC unroll 16
-  for (int o = 0; o < R; ++o) _mm256_storeu_ps(dots + static_cast<std::ptrdiff_t>(o) * kRegionStride + j, acc[o]);
+  for (int o = 0; o < R; ++o)
+    _mm256_storeu_ps(dots + static_cast<std::ptrdiff_t>(o) * kRegionStride + j,
+                     _mm256_fmadd_ps(acc[o], minus_two, _mm256_set1_ps(row_sums[o])));
 }
 
 // Every region in blocks of 8: up to 200, the last block's 4 padding regions included (never read).
 template <int R>
 H2RAT_AVX2 void dots_rows(const float* pe_t, int k, const float* exp_q, const float* rows, float* dots) {
-  for (int j = 0; j < kNumRegions; j += 8) dots_block<R>(pe_t, k, exp_q, rows, j, dots);
+  float row_sums[R];
+  for (int o = 0; o < R; ++o) {
+    const float* r = rows + static_cast<std::ptrdiff_t>(o) * k;
+    __m256 sum8 = _mm256_setzero_ps();
+    int i = 0;
+    for (; i + 8 <= k; i += 8) sum8 = _mm256_add_ps(sum8, _mm256_loadu_ps(r + i));
+    float sum = horizontal_sum(sum8);
+    for (; i < k; ++i) sum += r[i];
+    row_sums[o] = sum;
+  }
+  for (int j = 0; j < kNumRegions; j += 8) dots_block<R>(pe_t, k, exp_q, rows, row_sums, j, dots);
 }
 
 }  // namespace
