@@ -528,7 +528,7 @@ bool context_scores_simd(const Weights& w, const AttentionWeights& a, const Fram
     avx2::attention_dots_exp(frame.projected_exp_t[layer].data(), k, s.exp_q.data(), a.score_rows.data(), rows,
                              s.dots.data());
   for (int j = 0; j < kNumRegions; ++j) s.scores[j] = s.dots(j, 0) + a.score_bias;
-  add_window_sums(kernel, s, [&](int o, int j) { return s.dots(j, 1 + o); });
+  avx2::window_sums(s.dots.data(), kernel, s.scores.data());
   return true;
 }
 

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <random>
 #include <string>
 
 #include "api/model_impl.h"
@@ -340,6 +341,72 @@ TEST(Kernels, ExpFormScoresEqualTanhScores) {
   }
   q[3] = 30.f;  // beyond kExpFormLimit: refused
   EXPECT_FALSE(nn::avx2::attention_scores_exp(expo.data(), k, q.data(), w.data(), 0.25f, exp_q.data(), fast.data()));
+}
+
+// The window sums of the SIMD context path, bit for bit the scalar loop's (same terms, same order), for every
+// window size the format allows up to 7, with NaN in the padding regions that must not be read into a sum.
+TEST(Kernels, WindowSumsEqualTheScalarLoop) {
+  if (!nn::avx2::cpu_has_avx2_fma()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  for (int kernel : {1, 3, 5, 7}) {
+    SCOPED_TRACE(kernel);
+    const int window = kernel * kernel, pad = kernel / 2;
+    std::vector<float> dots(static_cast<std::size_t>(1 + window) * nn::kRegionStride, std::nanf(""));
+    for (int o = 0; o <= window; ++o)
+      for (int j = 0; j < kNumRegions; ++j) dots[static_cast<std::size_t>(o) * nn::kRegionStride + j] = u(rng);
+    std::vector<float> fast(kNumRegions), slow(kNumRegions);
+    for (int j = 0; j < kNumRegions; ++j) fast[j] = slow[j] = u(rng);
+    nn::avx2::window_sums(dots.data(), kernel, fast.data());
+    for (int row = 0; row < kGridSize; ++row)
+      for (int col = 0; col < kGridSize; ++col) {
+        float sum = 0.f;
+        for (int dy = 0; dy < kernel; ++dy)
+          for (int dx = 0; dx < kernel; ++dx) {
+            const int r = row + dy - pad, c = col + dx - pad;
+            if (r >= 0 && r < kGridSize && c >= 0 && c < kGridSize)
+              sum += dots[static_cast<std::size_t>(1 + dy * kernel + dx) * nn::kRegionStride + r * kGridSize + c];
+          }
+        slow[row * kGridSize + col] += sum;
+      }
+    for (int j = 0; j < kNumRegions; ++j) EXPECT_EQ(fast[j], slow[j]) << j;
+  }
+}
+
+TEST(Kernels, SimdSoftmaxMatchesTheScalarOne) {
+  if (!nn::avx2::cpu_has_avx2_fma()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
+  std::mt19937 rng(18);
+  std::uniform_real_distribution<float> u(-40.f, 40.f);
+  for (int n : {kNumRegions, 4, 13}) {
+    std::vector<float> a(n), b;
+    for (float& v : a) v = u(rng);
+    a[n / 2] = 95.f;  // terms far below the top: e^-135 in float is 0 in either
+    b = a;
+    nn::softmax(a.data(), n);
+    nn::avx2::softmax(b.data(), n);
+    for (int i = 0; i < n; ++i) EXPECT_NEAR(b[i], a[i], 1e-7 + 4e-7 * a[i]) << n << " " << i;
+  }
+}
+
+// The half W_Q product against the same halves widened one by one, in double, on odd sizes (a 64-row block, an
+// 8-row block and a scalar tail).
+TEST(Kernels, HalfGemvMatchesItsReference) {
+  if (!nn::avx2::cpu_has_avx2_fma()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
+  const int rows = 77, cols = 45, lda = 80;
+  std::mt19937 rng(19);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  std::vector<std::uint16_t> A(static_cast<std::size_t>(lda) * cols);
+  for (std::uint16_t& h : A) h = testing::float_to_half(u(rng));
+  std::vector<float> x(cols), y(rows);
+  for (float& v : x) v = u(rng);
+  for (float& v : y) v = u(rng);
+  std::vector<float> start = y;
+  nn::avx2::gemv_fp16(A.data(), rows, cols, lda, x.data(), y.data(), true);
+  for (int r = 0; r < rows; ++r) {
+    double reference = start[r];
+    for (int c = 0; c < cols; ++c) reference += double(nn::fp16_to_float(A[static_cast<std::size_t>(c) * lda + r])) * x[c];
+    EXPECT_NEAR(y[r], reference, 2e-6) << r;
+  }
 }
 
 }  // namespace
