@@ -154,8 +154,10 @@ H2RAT_AVX2 inline void recurrent_rows(const float* A, int cols, const float* x, 
 }
 
 // The compact panels (network.h): the weight error (2^-9 relative for bf16, 2^-12 for fp16, 1/254 of a block's
-// largest weight for int8) is far above a float sum's, so the float sums run over 64 columns before z.
-constexpr int kCompactBlock = 64;
+// largest weight for int8) is far above a float sum's, so the float sums run over 256 columns (a whole panel at
+// d = 256) before z: at 64, widening the sums to double and adding them to z four times per panel took about a
+// twelfth of the fp16 LSTM's time (docs/benchmarks.md).
+constexpr int kCompactBlock = 256;
 
 // How far ahead of the 16-bit products their weights are prefetched (on this project's Zen 3, 1 KiB took a pass over
 // fp16 panels from 7.9 to 7.35 us when W_hh was partly out of L2; 512 B to 2 KiB did about as well).

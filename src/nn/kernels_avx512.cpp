@@ -33,7 +33,7 @@ namespace {
 
 constexpr int kVectors = kPanelRows / 16;  // zmm per panel column
 constexpr int kBlock = 16;                 // fp32: columns per float sum (8 per accumulator set, as AVX2's 8)
-constexpr int kCompactBlock = 64;          // compact panels: see kernels_avx2.cpp
+constexpr int kCompactBlock = 64;          // compact panels: columns per float sum (AVX2 sums 256; see there)
 
 // z[0, 64) += a + b, widened to double.
 H2RAT_AVX512 inline void add_to_double(const __m512* a, const __m512* b, double* z) {

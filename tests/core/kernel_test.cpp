@@ -28,7 +28,7 @@ constexpr double kTolerance = 1e-5;  // the parity tests' relative tolerance, fo
 // kTolerance of the exact value, so they are within twice that of each other.
 constexpr double kCrossTolerance = 2 * kTolerance;
 constexpr double kFloor = 1e-7;
-// A compact form's R against float64 on the same rounded weights: its products sum in float over 64 columns
+// A compact form's R against float64 on the same rounded weights: its products sum in float over 64 or 256 columns
 // (kernels_avx2.cpp), 1e-7 or so absolute; rounding the weights moves R by 1e-4 to 1e-2 (CompactRecurrentStaysNearFp32),
 // so a wrong weight, column or scale fails this by orders of magnitude.
 constexpr double kCompactTolerance = 1e-6;
