@@ -16,7 +16,8 @@
 //   Lstm/<kernel>/<form> nn::run_lstm on the reminder's ids, every kernel this CPU has (avx512, avx2, generic)
 //                     and every form
 //   Lstm/<kernel>     the same in fp32 (the name the peers script reads for the split below)
-//   LstmWords/<kernel>/<n> the same on the first n = 1, 2 words (no W_hh product yet: see LstmWords)
+//   LstmWords/<kernel>[/<form>]/<n> the same on the first n = 1, 2 words (no W_hh product yet: see LstmWords),
+//                     fp32 without the form
 //   Attention/<kernel> both attention layers and the answer softmax
 //   Encode            Workspace::encode (the frame half: V and W_I V; per frame, not per reminder)
 //   StreamRead/<KiB>  reading a buffer of W_hh's size (and of everything the reminder path reads) with AVX2
@@ -210,8 +211,8 @@ void time_lstm(benchmark::State& state, const h2rat::nn::Weights& w, int words) 
 // The LSTM on the first `words` words only. With the first-word table, one word is a table lookup and two
 // add one element-wise step (the second word's W_hh h_1 is in the table); without it, one word is one
 // element-wise step. From these the script splits Lstm into W_hh products and element-wise work.
-void LstmWords(benchmark::State& state, h2rat::nn::Kernel kernel, int words) {
-  time_lstm(state, weights_with(kernel, fp32_model()), std::min(words, static_cast<int>(g.ids.size())));
+void LstmWords(benchmark::State& state, h2rat::nn::Kernel kernel, const h2rat::Model& model, int words) {
+  time_lstm(state, weights_with(kernel, model), std::min(words, static_cast<int>(g.ids.size())));
 }
 
 void Lstm(benchmark::State& state, h2rat::nn::Kernel kernel, const h2rat::Model& model) {
@@ -416,9 +417,14 @@ int main(int argc, char** argv) {
                                                              : "Lstm/" + kname + "/" + h2rat::recurrent_name(form);
       benchmark::RegisterBenchmark(name.c_str(), [k, model](benchmark::State& s) { Lstm(s, k, *model); })->MinTime(0.3);
     }
-    for (int words : {1, 2})
-      benchmark::RegisterBenchmark(("LstmWords/" + kname + "/" + std::to_string(words)).c_str(),
-                                   [k, words](benchmark::State& s) { LstmWords(s, k, words); })->MinTime(0.3);
+    for (const auto& [form, v] : g.forms) {
+      const h2rat::Model* model = v.model.get();
+      const std::string prefix = form == h2rat::Recurrent::fp32 ? "LstmWords/" + kname + "/"
+                                                               : "LstmWords/" + kname + "/" + h2rat::recurrent_name(form) + "/";
+      for (int words : {1, 2})
+        benchmark::RegisterBenchmark((prefix + std::to_string(words)).c_str(),
+                                     [k, model, words](benchmark::State& s) { LstmWords(s, k, *model, words); })->MinTime(0.3);
+    }
     benchmark::RegisterBenchmark(("Attention/" + kname).c_str(),
                                  [k](benchmark::State& s) { Attention(s, k); })->MinTime(0.5);
   }

@@ -312,8 +312,13 @@ def main() -> int:
             "stream_read": {k: v["bytes_per_second"] / 1e9 for k, v in stream.items()},
         }
         kern = ctx["kernel"]
-        one = b.get(f"LstmWords/{kern}/1", {}).get("median_us")
-        two = b.get(f"LstmWords/{kern}/2", {}).get("median_us")
+        # The LSTM split below is of the form the headline ran (its LSTM, its element-wise step, its W_hh bytes).
+        run_form = ctx["recurrent"]
+        suffix = "" if run_form == "fp32" else f"/{run_form}"
+        one = b.get(f"LstmWords/{kern}{suffix}/1", {}).get("median_us")
+        two = b.get(f"LstmWords/{kern}{suffix}/2", {}).get("median_us")
+        entry["ours"]["lstm_median_us"] = b.get(f"Lstm/{kern}{suffix}", {}).get("median_us")
+        entry["lstm_recurrent_GB_per_s"] = b.get(f"Lstm/{kern}{suffix}", {}).get("recurrent_GB_per_s")
         lstm_us = entry["ours"]["lstm_median_us"]
         passes = int(ctx["recurrent_passes"])
         if one and two and lstm_us and passes > 0:
@@ -381,13 +386,13 @@ def main() -> int:
               f"{m['ratio_eager_over_ours']:.1f}x, {m['cpu_ratio_eager_over_ours']:.1f}x | "
               f"{m['ratio_torchscript_over_ours']:.1f}x, {m['cpu_ratio_torchscript_over_ours']:.1f}x | "
               f"{m['max_probability_difference']:.1e} |")
-    print("\n| model | kernel | LSTM µs (W_hh products / element-wise) | attention+answer µs | MFLOP/reminder | "
+    print("\n| model | kernel, W_hh form | LSTM µs (W_hh products / element-wise) | attention+answer µs | MFLOP/reminder | "
           "weight MB/reminder | W_hh MiB x passes | W_hh products GB/s | stream read GB/s, W_hh-size buffer | "
           "W_hh traffic at that bandwidth µs | assess / that floor |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for m in report["models"]:
         o = m["ours"]
-        print(f"| {m['name']} | {m['kernel']} | {o['lstm_median_us']:.1f} ({o.get('lstm_products_us', 0):.1f} / "
+        print(f"| {m['name']} | {m['kernel']} {m['recurrent']} | {o['lstm_median_us']:.1f} ({o.get('lstm_products_us', 0):.1f} / "
               f"{o.get('lstm_elementwise_us', 0):.1f}) | {o['attention_median_us']:.1f} | "
               f"{m['flops_per_reminder'] / 1e6:.2f} | {m['weight_bytes_per_reminder'] / 1e6:.2f} | "
               f"{m['recurrent_weight_bytes'] / 2**20:.2f} x {m.get('recurrent_passes', 0)} | "
