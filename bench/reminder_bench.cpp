@@ -120,7 +120,7 @@ struct Cost {
   double flops = 0;          // multiply-adds count 2; exp/tanh/sigmoid not counted (see transcendentals)
   double transcendentals = 0;
   double weight_bytes = 0;   // weights read per reminder (W_hh once per word after the first)
-  double frame_bytes = 0;    // the encoded frame read per reminder (V and both W_I V)
+  double frame_bytes = 0;    // the encoded frame read per reminder (see reminder_cost)
   double recurrent_bytes = 0;  // the W_hh part of weight_bytes
 };
 
@@ -138,15 +138,19 @@ Cost reminder_cost(const h2rat::ModelDims& m, int tokens, double pass_bytes) {
   Cost c;
   c.flops += passes * 2 * 4 * d * d + steps * 4 * d * 4;  // W_hh h, gates and c, h
   c.transcendentals += steps * 5 * d;                     // 3 sigmoids, 2 tanh per unit and step
+  // The SIMD kernels' attention (network.cpp's attend): q = W_Q u_0 + (W_Q V) sum p + b_Q, h per region and
+  // feature, its dot with W_P and the K*K context rows; the answer from W_u u_0 and (W_u V) sum p. V is not read.
+  const double rows = 1 + m.context_kernel * m.context_kernel;
   for (int l = 0; l < 2; ++l) {
-    c.flops += 2 * k * d + R * k * 3 + 2 * R * d + 4 * R;  // W_Q u, tanh + dot per region, V p, softmax
+    c.flops += 2 * k * d + (l > 0 ? 2 * k * R : 0) + R * k * (3 + 2 * rows) + 4 * R;
     c.transcendentals += R * k + R;
   }
-  c.flops += 2 * 4 * d;
+  c.flops += 2 * 4 * d + 2 * 2 * 4 * R;
   c.recurrent_bytes = passes * pass_bytes;
+  const bool half_query = h2rat::impl_of(*g.model).weights.precision != h2rat::Recurrent::fp32;  // W_Q in fp16
   c.weight_bytes = c.recurrent_bytes + (T - 1) * 4 * d * 8 /* P columns, double */ + 6 * d * 8 /* first word */ +
-                   2 * (k * d + 2 * k) * 4 + 4 * d * 4;
-  c.frame_bytes = (d * R + 2 * k * R) * 4;
+                   2 * k * d * (half_query ? 2 : 4) + 2 * (rows + 1) * k * 4 + 4 * d * 4;
+  c.frame_bytes = (2 * k * R + k * R + 4 * R) * 4;  // e^(2 W_I V) per layer, W_Q V (layer 2), W_u V
   return c;
 }
 
