@@ -45,9 +45,10 @@ bool exp_twice(const float* q, int n, float* out) noexcept;
 void attention_dots_exp(const float* projected_exp_t, int k, const float* exp_q, const float* score_rows, int rows,
                         float* dots) noexcept;
 
-// scores[j] += the K x K window sum of dots[(1 + o) kRegionStride + j'] (window offset o = dy K + dx, region j' =
-// j's neighbour at (dy - K/2, dx - K/2), zero outside the grid), each region's terms added in the order dy, dx
-// from zero before the sum joins scores[j]: network.cpp's add_window_sums, bit for bit, a grid row per vector pair.
+// scores[j] += the K x K window sum, centre offset left out, of dots[col(o) kRegionStride + j'] (window offset
+// o = dy K + dx, col(o) = o + 1 before the centre and o after it (AttentionWeights::score_rows), region j' = j's
+// neighbour at (dy - K/2, dx - K/2), zero outside the grid), each region's terms added in the order dy, dx from
+// zero before the sum joins scores[j]; a grid row per vector pair.
 void window_sums(const float* dots, int kernel, float* scores) noexcept;
 
 }  // namespace h2rat::nn::avx2

@@ -738,7 +738,7 @@ H2RAT_AVX2 void attention_dots_exp(const float* pe_t, int k, const float* exp_q,
 
 H2RAT_AVX2 void window_sums(const float* dots, int kernel, float* scores) noexcept {
   static_assert(kGridSize > 8 && kGridSize <= 16, "a grid row is two vectors");
-  const int pad = kernel / 2;
+  const int pad = kernel / 2, centre = kernel * kernel / 2;
   const __m256 lane_lo = _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7), lane_hi = _mm256_setr_ps(8, 9, 10, 11, 12, 13, 14, 15);
   for (int row = 0; row < kGridSize; ++row) {
     __m256 lo = _mm256_setzero_ps(), hi = _mm256_setzero_ps();
@@ -746,13 +746,14 @@ H2RAT_AVX2 void window_sums(const float* dots, int kernel, float* scores) noexce
       const int r = row + dy - pad;
       if (r < 0 || r >= kGridSize) continue;
       for (int dx = 0; dx < kernel; ++dx) {
-        const int shift = dx - pad;
+        const int o = dy * kernel + dx, shift = dx - pad;
+        if (o == centre) continue;
         // Columns col with col + shift inside the grid; the loads below stay inside the dots matrix (each column
         // has kRegionStride - kNumRegions >= 2 floats of padding and another column before it), and the lanes
         // outside the grid add zero.
         const __m256 first = _mm256_set1_ps(static_cast<float>(shift < 0 ? -shift : 0));
         const __m256 last = _mm256_set1_ps(static_cast<float>(kGridSize - (shift > 0 ? shift : 0)));
-        const float* src = dots + static_cast<std::ptrdiff_t>(1 + dy * kernel + dx) * kRegionStride + r * kGridSize + shift;
+        const float* src = dots + static_cast<std::ptrdiff_t>(o < centre ? o + 1 : o) * kRegionStride + r * kGridSize + shift;
         const __m256 mask_lo = _mm256_and_ps(_mm256_cmp_ps(lane_lo, first, _CMP_GE_OQ), _mm256_cmp_ps(lane_lo, last, _CMP_LT_OQ));
         const __m256 mask_hi = _mm256_and_ps(_mm256_cmp_ps(lane_hi, first, _CMP_GE_OQ), _mm256_cmp_ps(lane_hi, last, _CMP_LT_OQ));
         lo = _mm256_add_ps(lo, _mm256_and_ps(_mm256_loadu_ps(src), mask_lo));

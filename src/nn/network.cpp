@@ -235,12 +235,17 @@ double recurrent_pass_bytes(const Weights& w) noexcept {
 
 void prepare_attention(Weights& w) {
   const int k = w.dims.attention_dim, window = w.dims.context_kernel * w.dims.context_kernel;
+  const int centre = window / 2;  // (K/2, K/2) in a K x K window, K odd (3 or 5: the loader)
   for (AttentionWeights& a : w.attention) {
-    a.score_rows = AlignedFloats(static_cast<std::size_t>(1 + window) * k);
+    a.score_rows = AlignedFloats(static_cast<std::size_t>(window) * k);
     float* rows = a.score_rows.data();
-    for (int i = 0; i < k; ++i) rows[i] = a.score[i];
-    for (int o = 0; o < window; ++o)
-      for (int i = 0; i < k; ++i) rows[static_cast<std::size_t>(1 + o) * k + i] = a.context(o, i);
+    if (window > 0)
+      for (int i = 0; i < k; ++i) rows[i] = a.score[i] + a.context(centre, i);
+    for (int o = 0, r = 1; o < window; ++o)
+      if (o != centre) {
+        for (int i = 0; i < k; ++i) rows[static_cast<std::size_t>(r) * k + i] = a.context(o, i);
+        ++r;
+      }
     const int k8 = (k + 7) / 8 * 8, d = static_cast<int>(a.reminder.cols());
     a.reminder_fp16 = AlignedArray<std::uint16_t>(static_cast<std::size_t>(k8) * d);  // padding rows stay 0
     for (int c = 0; c < d; ++c)
@@ -310,7 +315,7 @@ void Scratch::resize(const ModelDims& dims) {
   const int window = dims.context_kernel * dims.context_kernel;
   hidden.setZero(window ? k : 0, window ? kNumRegions : 0);
   context_dots.setZero(window, window ? kNumRegions : 0);
-  dots.setZero(kRegionStride, 1 + window);
+  dots.setZero(kRegionStride, std::max(window, 1));
 }
 
 void encode_frame(const Weights& w, const float* features, FrameFeatures& out) noexcept {
@@ -520,7 +525,7 @@ bool context_scores_simd(const Weights& w, const AttentionWeights& a, const Fram
   const int k = w.dims.attention_dim, kernel = w.dims.context_kernel;
   if (!frame.exp_exact[layer]) return false;
   if (!avx2::exp_twice(s.q.data(), k, s.exp_q.data())) return false;
-  const int rows = 1 + kernel * kernel;
+  const int rows = kernel * kernel;  // see AttentionWeights::score_rows
   if (w.kernel == Kernel::avx512)
     avx512::attention_dots_exp(frame.projected_exp_t[layer].data(), k, s.exp_q.data(), a.score_rows.data(), rows,
                                s.dots.data());

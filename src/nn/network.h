@@ -72,7 +72,9 @@ struct AttentionWeights {
   // Optional (ModelDims::position, context_kernel); empty when the model has no such term.
   Matrix position;        // P [k, 196], added to W_I V once per frame (free per reminder)
   Matrix context;         // C [K*K, k]: row a*K + b weighs h of the region (row + a - K/2, col + b - K/2)
-  // W_P and C stacked, row-major [1 + K*K, k] (row 0 = W_P): what the SIMD context kernels multiply h by.
+  // What the SIMD context kernels multiply h by, row-major [K*K, k]: row 0 is W_P + C_c (the window's centre
+  // offset c = (K/2, K/2) always reads the region's own h, so it folds into the score row: one row of k * 196
+  // multiply-adds fewer per layer), then C_o for every other offset o in order. Empty without a context term.
   AlignedFloats score_rows;
   // W_Q in IEEE half, column-major with each column padded to a multiple of 8 rows: what q = W_Q u + b_Q reads
   // when W_hh is compact (Weights::precision), so the attention's largest weights also take half the bytes; made
@@ -215,7 +217,7 @@ struct Scratch {
   Vector logits;          // [4]
   Matrix hidden;          // h of every region [k, 196], kept only for a context term (else empty)
   Matrix context_dots;    // C h [K*K, 196]: each window offset's weights against each region's h
-  Matrix dots;            // SIMD kernels: [kRegionStride, 1 + K*K], column 0 W_P h_j, column 1 + o C_o h_j
+  Matrix dots;            // SIMD kernels: [kRegionStride, K*K], column r = score_rows row r times h_j
   void resize(const ModelDims& dims);
 };
 

@@ -343,17 +343,18 @@ TEST(Kernels, ExpFormScoresEqualTanhScores) {
   EXPECT_FALSE(nn::avx2::attention_scores_exp(expo.data(), k, q.data(), w.data(), 0.25f, exp_q.data(), fast.data()));
 }
 
-// The window sums of the SIMD context path, bit for bit the scalar loop's (same terms, same order), for every
-// window size the format allows up to 7, with NaN in the padding regions that must not be read into a sum.
+// The window sums of the SIMD context path, bit for bit the scalar loop's (same terms, same order, the centre
+// offset left to the score row), for window sizes up to 7, with NaN in the padding regions that must not be read
+// into a sum.
 TEST(Kernels, WindowSumsEqualTheScalarLoop) {
   if (!nn::avx2::cpu_has_avx2_fma()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
   std::mt19937 rng(17);
   std::uniform_real_distribution<float> u(-1.f, 1.f);
   for (int kernel : {1, 3, 5, 7}) {
     SCOPED_TRACE(kernel);
-    const int window = kernel * kernel, pad = kernel / 2;
-    std::vector<float> dots(static_cast<std::size_t>(1 + window) * nn::kRegionStride, std::nanf(""));
-    for (int o = 0; o <= window; ++o)
+    const int window = kernel * kernel, pad = kernel / 2, centre = window / 2;
+    std::vector<float> dots(static_cast<std::size_t>(window) * nn::kRegionStride, std::nanf(""));
+    for (int o = 0; o < window; ++o)
       for (int j = 0; j < kNumRegions; ++j) dots[static_cast<std::size_t>(o) * nn::kRegionStride + j] = u(rng);
     std::vector<float> fast(kNumRegions), slow(kNumRegions);
     for (int j = 0; j < kNumRegions; ++j) fast[j] = slow[j] = u(rng);
@@ -363,9 +364,9 @@ TEST(Kernels, WindowSumsEqualTheScalarLoop) {
         float sum = 0.f;
         for (int dy = 0; dy < kernel; ++dy)
           for (int dx = 0; dx < kernel; ++dx) {
-            const int r = row + dy - pad, c = col + dx - pad;
-            if (r >= 0 && r < kGridSize && c >= 0 && c < kGridSize)
-              sum += dots[static_cast<std::size_t>(1 + dy * kernel + dx) * nn::kRegionStride + r * kGridSize + c];
+            const int r = row + dy - pad, c = col + dx - pad, o = dy * kernel + dx;
+            if (o != centre && r >= 0 && r < kGridSize && c >= 0 && c < kGridSize)
+              sum += dots[static_cast<std::size_t>(o < centre ? o + 1 : o) * nn::kRegionStride + r * kGridSize + c];
           }
         slow[row * kGridSize + col] += sum;
       }
