@@ -39,9 +39,9 @@ bool attention_scores_exp(const float* projected_exp, int k, const float* q, con
 // out[i] = e^(2 q[i]) for i < n; returns false (out undefined) when some |q[i]| > kExpFormLimit.
 bool exp_twice(const float* q, int n, float* out) noexcept;
 
-// The context attention's dot products, vectorised over regions: for o < rows and every region j <
-// kRegionStride, dots[o * kRegionStride + j] = sum_i score_rows[o * k + i] h_i(j), h_i(j) = (X - 1) / (X + 1)
-// with X = projected_exp_t[i * kRegionStride + j] * exp_q[i] (tanh(W_I V + q) in the exponential form).
+// The context attention's dot products, vectorised over regions: for o < rows and every region j < kNumRegions
+// (and the padding up to the kernel's vector width), dots[o * kRegionStride + j] = sum_i score_rows[o * k + i] h_i(j),
+// h_i(j) = (X - 1) / (X + 1) with X = projected_exp_t[i * kRegionStride + j] * exp_q[i] (tanh(W_I V + q) in the exponential form).
 void attention_dots_exp(const float* projected_exp_t, int k, const float* exp_q, const float* score_rows, int rows,
                         float* dots) noexcept;
 

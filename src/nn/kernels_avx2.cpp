@@ -155,12 +155,13 @@ H2RAT_AVX2 inline void recurrent_rows(const float* A, int cols, const float* x, 
 
 // The compact panels (network.h): the weight error (2^-9 relative for bf16, 2^-12 for fp16, 1/254 of a block's
 // largest weight for int8) is far above a float sum's, so the float sums run over 256 columns (a whole panel at
-// d = 256) before z: at 64, widening the sums to double and adding them to z four times per panel took about a
-// twelfth of the fp16 LSTM's time (docs/benchmarks.md).
+// d = 256) before z: at 64, widening the sums to double and adding them to z four times per panel was a
+// measurable part of the fp16 LSTM (docs/benchmarks.md).
 constexpr int kCompactBlock = 256;
 
-// How far ahead of the 16-bit products their weights are prefetched (on this project's Zen 3, 1 KiB took a pass over
-// fp16 panels from 7.9 to 7.35 us when W_hh was partly out of L2; 512 B to 2 KiB did about as well).
+// How far ahead of the 16-bit products their weights are prefetched: a pass finds part of W_hh beyond L2 (in 16
+// bits it is as large as a Zen 3 L2), and the hardware prefetcher alone leaves the loads waiting; 512 B to 2 KiB
+// ahead did about equally well (docs/benchmarks.md).
 constexpr int kPrefetchBytes = 1024;
 
 // fp16: each column's kPanelRows halves widened by vcvtph2ps.
@@ -174,8 +175,8 @@ H2RAT_AVX2 inline void recurrent_rows_fp16(const std::uint16_t* A, int cols, con
     for (int c = c0; c < c1; ++c) {
       const __m256 xc = _mm256_broadcast_ss(x + c);
       const __m128i* a = reinterpret_cast<const __m128i*>(A + static_cast<std::ptrdiff_t>(c) * kPanelRows);
-      // Half of W_hh's passes find it beyond L2 (it is as large as L2 in 16 bits): ask for the lines 8 columns
-      // ahead; past the panel's end that is the next panel in memory, harmless when the pass goes the other way.
+      // Part of W_hh is beyond L2 on a pass (see kPrefetchBytes): ask for the lines 8 columns ahead; past the
+      // panel's end that is the next panel in memory, harmless when the pass goes the other way.
       _mm_prefetch(reinterpret_cast<const char*>(a) + kPrefetchBytes, _MM_HINT_T0);
       _mm_prefetch(reinterpret_cast<const char*>(a) + kPrefetchBytes + 64, _MM_HINT_T0);
 #pragma GCC unroll 8
@@ -508,13 +509,22 @@ H2RAT_AVX2 void lstm(const Weights& w, const std::int32_t* ids, int count, Scrat
   bool have_recurrent = false;  // z holds W_hh h_1 from the first-word table
   if (w.first_word.size() > 0) {
     const double* first = w.first_word.data() + static_cast<std::ptrdiff_t>(ids[0]) * 6 * d;
-    for (int j = 0; j < d; ++j) {
+    int j = 0;
+    for (; j + 4 <= d; j += 4) {
+      const __m256d hj = _mm256_loadu_pd(first + j);
+      _mm256_storeu_pd(h + j, hj);
+      _mm256_storeu_pd(c + j, _mm256_loadu_pd(first + d + j));
+      _mm_storeu_ps(h_float + j, _mm256_cvtpd_ps(hj));
+    }
+    for (; j < d; ++j) {
       h[j] = first[j];
       c[j] = first[d + j];
       h_float[j] = static_cast<float>(h[j]);
     }
     if (count > 1) {
-      for (int r = 0; r < G; ++r) z[r] = first[2 * d + r];
+      int r = 0;
+      for (; r + 4 <= G; r += 4) _mm256_storeu_pd(z + r, _mm256_loadu_pd(first + 2 * d + r));
+      for (; r < G; ++r) z[r] = first[2 * d + r];
       have_recurrent = true;
     }
     t = 1;
@@ -649,7 +659,7 @@ H2RAT_AVX2 inline __m256 exp_ps(__m256 y) {
 // accumulates sum_i r_oi / (X_i + 1) and its dots are row_sum_o - 2 acc_o (the row sums passed in), so an h costs
 // a multiply-add, the reciprocal estimate and its Newton step. The 1 / (X + 1) of kAhead features are computed
 // into a buffer before their products: computed in the product loop, each one's chain of dependent steps held
-// its R multiply-adds back (the loop ran at ~12 cycles per feature); apart, the first loop's iterations are
+// its R multiply-adds back (the loop ran at about twice its multiply-add bound); apart, the first loop's iterations are
 // independent and the second is bound by its R multiply-adds alone.
 template <int R>
 H2RAT_AVX2 inline void dots_block(const float* pe_t, int k, const float* exp_q, const float* rows,

@@ -517,8 +517,8 @@ void context_scores(const AttentionWeights& a, const FrameFeatures& frame, int l
   add_window_sums(kernel, s, [&](int o, int j) { return s.context_dots(o, j); });
 }
 
-// The same on the SIMD kernels, in the exponential form only: W_P h_j and every C_o h_j for all regions in one
-// pass over h (never stored), vectorised over regions. Returns false (nothing written) where that form is not
+// The same on the SIMD kernels, in the exponential form only: (W_P + C_centre) h_j and every other C_o h_j for all
+// regions in one pass over h (never stored), vectorised over regions (see AttentionWeights::score_rows). Returns false (nothing written) where that form is not
 // exact; the caller then runs context_scores. q is in s.q.
 bool context_scores_simd(const Weights& w, const AttentionWeights& a, const FrameFeatures& frame, int layer,
                          Scratch& s) {
