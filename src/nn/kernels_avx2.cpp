@@ -374,8 +374,8 @@ H2RAT_AVX2 inline void store_double(double* p, __m256 v) {
 }
 
 // The element-wise step in float for a compact W_hh (kernels_avx512.cpp's lstm_cell_float, 8 units per vector):
-// the weights' rounding (2^-12 relative and more) is far above float's, so the gates need not be double; in
-// double this step cost about as much as two W_hh passes. G vectors of units side by side (see tanh_ps). Clamped
+// the weights' rounding (2^-12 relative and more) is far above float's, so the gates need not be double, and in
+// float a vector holds twice the units. G vectors of units side by side (see tanh_ps). Clamped
 // at +-87, a product of two e^x may overflow to inf, whose quotient is the right limit (0); no NaN arises.
 template <int G>
 H2RAT_AVX2 inline void cell_float_block(const double* z, int d, int j, double* c, double* h, float* h_float) {

@@ -90,7 +90,9 @@ constexpr int kPanelRows = 64;
 
 // The compact forms of W_hh (Weights::precision; h2rat::Recurrent names them in the API), made at load from the
 // file's float32 weights, in the same 64-row panels and with float32 products (h in float, float
-// accumulators added to z in double every block of columns):
+// accumulators added to z in double every block of columns; the SIMD kernels then run the element-wise step in
+// float, and attend reads W_Q in half: a compact form's answers are held to fp32's by the load-time probe, not
+// by the fp32 path's parity):
 //   fp16  each weight rounded to IEEE half (to nearest, ties to even), kPanelRows halves per column; widened by
 //         the F16C conversion instruction. Half the bytes, 8x the precision of bf16 (10 mantissa bits, not 7)
 //         for weights above 6e-5 (below, subnormal halves keep an absolute error under 3e-8).
