@@ -16,7 +16,8 @@
 //   Lstm/<kernel>/<form> nn::run_lstm on the reminder's ids, every kernel this CPU has (avx512, avx2, generic)
 //                     and every form
 //   Lstm/<kernel>     the same in fp32 (the name the peers script reads for the split below)
-//   LstmWords/<kernel>/<n> the same on the first n = 1, 2 words (no W_hh product yet: see LstmWords)
+//   LstmWords/<kernel>[/<form>]/<n> the same on the first n = 1, 2 words (no W_hh product yet: see LstmWords),
+//                     fp32 without the form
 //   Attention/<kernel> both attention layers and the answer softmax
 //   Encode            Workspace::encode (the frame half: V and W_I V; per frame, not per reminder)
 //   StreamRead/<KiB>  reading a buffer of W_hh's size (and of everything the reminder path reads) with AVX2
@@ -119,7 +120,7 @@ struct Cost {
   double flops = 0;          // multiply-adds count 2; exp/tanh/sigmoid not counted (see transcendentals)
   double transcendentals = 0;
   double weight_bytes = 0;   // weights read per reminder (W_hh once per word after the first)
-  double frame_bytes = 0;    // the encoded frame read per reminder (V and both W_I V)
+  double frame_bytes = 0;    // the encoded frame read per reminder (see reminder_cost)
   double recurrent_bytes = 0;  // the W_hh part of weight_bytes
 };
 
@@ -137,15 +138,19 @@ Cost reminder_cost(const h2rat::ModelDims& m, int tokens, double pass_bytes) {
   Cost c;
   c.flops += passes * 2 * 4 * d * d + steps * 4 * d * 4;  // W_hh h, gates and c, h
   c.transcendentals += steps * 5 * d;                     // 3 sigmoids, 2 tanh per unit and step
+  // The SIMD kernels' attention (network.cpp's attend): q = W_Q u_0 + (W_Q V) sum p + b_Q, h per region and
+  // feature, its dot with W_P and the K*K context rows; the answer from W_u u_0 and (W_u V) sum p. V is not read.
+  const double rows = 1 + m.context_kernel * m.context_kernel;
   for (int l = 0; l < 2; ++l) {
-    c.flops += 2 * k * d + R * k * 3 + 2 * R * d + 4 * R;  // W_Q u, tanh + dot per region, V p, softmax
+    c.flops += 2 * k * d + (l > 0 ? 2 * k * R : 0) + R * k * (3 + 2 * rows) + 4 * R;
     c.transcendentals += R * k + R;
   }
-  c.flops += 2 * 4 * d;
+  c.flops += 2 * 4 * d + 2 * 2 * 4 * R;
   c.recurrent_bytes = passes * pass_bytes;
+  const bool half_query = h2rat::impl_of(*g.model).weights.precision != h2rat::Recurrent::fp32;  // W_Q in fp16
   c.weight_bytes = c.recurrent_bytes + (T - 1) * 4 * d * 8 /* P columns, double */ + 6 * d * 8 /* first word */ +
-                   2 * (k * d + 2 * k) * 4 + 4 * d * 4;
-  c.frame_bytes = (d * R + 2 * k * R) * 4;
+                   2 * k * d * (half_query ? 2 : 4) + 2 * (rows + 1) * k * 4 + 4 * d * 4;
+  c.frame_bytes = (2 * k * R + k * R + 4 * R) * 4;  // e^(2 W_I V) per layer, W_Q V (layer 2), W_u V
   return c;
 }
 
@@ -210,8 +215,8 @@ void time_lstm(benchmark::State& state, const h2rat::nn::Weights& w, int words) 
 // The LSTM on the first `words` words only. With the first-word table, one word is a table lookup and two
 // add one element-wise step (the second word's W_hh h_1 is in the table); without it, one word is one
 // element-wise step. From these the script splits Lstm into W_hh products and element-wise work.
-void LstmWords(benchmark::State& state, h2rat::nn::Kernel kernel, int words) {
-  time_lstm(state, weights_with(kernel, fp32_model()), std::min(words, static_cast<int>(g.ids.size())));
+void LstmWords(benchmark::State& state, h2rat::nn::Kernel kernel, const h2rat::Model& model, int words) {
+  time_lstm(state, weights_with(kernel, model), std::min(words, static_cast<int>(g.ids.size())));
 }
 
 void Lstm(benchmark::State& state, h2rat::nn::Kernel kernel, const h2rat::Model& model) {
@@ -240,7 +245,7 @@ void Attention(benchmark::State& state, h2rat::nn::Kernel kernel) {
     s.u = R;
     h2rat::nn::attend(w, f, 0, 0, p1.data(), s);
     h2rat::nn::attend(w, f, 1, 0, p2.data(), s);
-    h2rat::nn::answer(w, s, probabilities.data());
+    h2rat::nn::answer(w, f, s, probabilities.data());
     lat.stop();
     benchmark::DoNotOptimize(probabilities.data());
   }
@@ -416,9 +421,14 @@ int main(int argc, char** argv) {
                                                              : "Lstm/" + kname + "/" + h2rat::recurrent_name(form);
       benchmark::RegisterBenchmark(name.c_str(), [k, model](benchmark::State& s) { Lstm(s, k, *model); })->MinTime(0.3);
     }
-    for (int words : {1, 2})
-      benchmark::RegisterBenchmark(("LstmWords/" + kname + "/" + std::to_string(words)).c_str(),
-                                   [k, words](benchmark::State& s) { LstmWords(s, k, words); })->MinTime(0.3);
+    for (const auto& [form, v] : g.forms) {
+      const h2rat::Model* model = v.model.get();
+      const std::string prefix = form == h2rat::Recurrent::fp32 ? "LstmWords/" + kname + "/"
+                                                               : "LstmWords/" + kname + "/" + h2rat::recurrent_name(form) + "/";
+      for (int words : {1, 2})
+        benchmark::RegisterBenchmark((prefix + std::to_string(words)).c_str(),
+                                     [k, model, words](benchmark::State& s) { LstmWords(s, k, *model, words); })->MinTime(0.3);
+    }
     benchmark::RegisterBenchmark(("Attention/" + kname).c_str(),
                                  [k](benchmark::State& s) { Attention(s, k); })->MinTime(0.5);
   }

@@ -19,6 +19,12 @@ void lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) noex
 // y = A x (accumulate = false) or y += A x: A is column-major [rows, cols] with leading dimension lda.
 void gemv(const float* A, int rows, int cols, int lda, const float* x, float* y, bool accumulate) noexcept;
 
+// The same with A in IEEE half (widened by F16C), lda a multiple of 8.
+void gemv_fp16(const std::uint16_t* A, int rows, int cols, int lda, const float* x, float* y, bool accumulate) noexcept;
+
+// softmax of n values in place (nn::softmax's contract, its exp vectorised).
+void softmax(float* values, int n) noexcept;
+
 // scores[j] = score . tanh(projected[:, j] + q) + bias for the 196 regions; projected is [k, 196]
 // column-major.
 void attention_scores(const float* projected, int k, const float* q, const float* score, float bias,
@@ -33,11 +39,17 @@ bool attention_scores_exp(const float* projected_exp, int k, const float* q, con
 // out[i] = e^(2 q[i]) for i < n; returns false (out undefined) when some |q[i]| > kExpFormLimit.
 bool exp_twice(const float* q, int n, float* out) noexcept;
 
-// The context attention's dot products, vectorised over regions: for o < rows and every region j <
-// kRegionStride, dots[o * kRegionStride + j] = sum_i score_rows[o * k + i] h_i(j), h_i(j) = (X - 1) / (X + 1)
-// with X = projected_exp_t[i * kRegionStride + j] * exp_q[i] (tanh(W_I V + q) in the exponential form).
+// The context attention's dot products, vectorised over regions: for o < rows and every region j < kNumRegions
+// (and the padding up to the kernel's vector width), dots[o * kRegionStride + j] = sum_i score_rows[o * k + i] h_i(j),
+// h_i(j) = (X - 1) / (X + 1) with X = projected_exp_t[i * kRegionStride + j] * exp_q[i] (tanh(W_I V + q) in the exponential form).
 void attention_dots_exp(const float* projected_exp_t, int k, const float* exp_q, const float* score_rows, int rows,
                         float* dots) noexcept;
+
+// scores[j] += the K x K window sum, centre offset left out, of dots[col(o) kRegionStride + j'] (window offset
+// o = dy K + dx, col(o) = o + 1 before the centre and o after it (AttentionWeights::score_rows), region j' = j's
+// neighbour at (dy - K/2, dx - K/2), zero outside the grid), each region's terms added in the order dy, dx from
+// zero before the sum joins scores[j]; a grid row per vector pair.
+void window_sums(const float* dots, int kernel, float* scores) noexcept;
 
 }  // namespace h2rat::nn::avx2
 

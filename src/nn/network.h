@@ -72,8 +72,14 @@ struct AttentionWeights {
   // Optional (ModelDims::position, context_kernel); empty when the model has no such term.
   Matrix position;        // P [k, 196], added to W_I V once per frame (free per reminder)
   Matrix context;         // C [K*K, k]: row a*K + b weighs h of the region (row + a - K/2, col + b - K/2)
-  // W_P and C stacked, row-major [1 + K*K, k] (row 0 = W_P): what the SIMD context kernels multiply h by.
+  // What the SIMD context kernels multiply h by, row-major [K*K, k]: row 0 is W_P + C_c (the window's centre
+  // offset c = (K/2, K/2) always reads the region's own h, so it folds into the score row: one row of k * 196
+  // multiply-adds fewer per layer), then C_o for every other offset o in order. Empty without a context term.
   AlignedFloats score_rows;
+  // W_Q in IEEE half, column-major with each column padded to a multiple of 8 rows: what q = W_Q u + b_Q reads
+  // when W_hh is compact (Weights::precision), so the attention's largest weights also take half the bytes; made
+  // by prepare_attention, freed by keep_only_recurrent for fp32.
+  AlignedArray<std::uint16_t> reminder_fp16;
 };
 
 
@@ -84,7 +90,9 @@ constexpr int kPanelRows = 64;
 
 // The compact forms of W_hh (Weights::precision; h2rat::Recurrent names them in the API), made at load from the
 // file's float32 weights, in the same 64-row panels and with float32 products (h in float, float
-// accumulators added to z in double every block of columns):
+// accumulators added to z in double every block of columns; the SIMD kernels then run the element-wise step in
+// float, and attend reads W_Q in half: a compact form's answers are held to fp32's by the load-time probe, not
+// by the fp32 path's parity):
 //   fp16  each weight rounded to IEEE half (to nearest, ties to even), kPanelRows halves per column; widened by
 //         the F16C conversion instruction. Half the bytes, 8x the precision of bf16 (10 mantissa bits, not 7)
 //         for weights above 6e-5 (below, subnormal halves keep an absolute error under 3e-8).
@@ -141,7 +149,7 @@ struct Weights {
 void pack_recurrent(const float* weight_hh, Weights& w);
 // Makes the fp16, bf16 or int8 panels from w.recurrent (which stays); does not change w.precision.
 void pack_compact_recurrent(Weights& w, Recurrent precision);
-// Frees the panels of every precision but w.precision.
+// Frees the panels of every precision but w.precision (and the half W_Q for fp32).
 void keep_only_recurrent(Weights& w);
 // An IEEE half's value (the portable kernel's widening of the fp16 panels).
 float fp16_to_float(std::uint16_t half) noexcept;
@@ -164,7 +172,7 @@ constexpr double kMaxFirstWordTableBytes = 64.0 * 1024 * 1024;
 // exceed kMaxFirstWordTableBytes.
 void build_first_word_table(Weights& w);
 
-// Fills each layer's score_rows from its score and context weights (call after they are set).
+// Fills each layer's score_rows and reminder_fp16 from its weights (call after they are set).
 void prepare_attention(Weights& w);
 
 // Builds the input table from the row-major PyTorch tensors embedding [V, E], W_ih [4d, E], b_ih, b_hh [4d].
@@ -185,6 +193,10 @@ struct FrameFeatures {
   // with ones (finite; the padded regions' results are never read), for the SIMD kernels that vectorise over regions (context attention).
   std::array<Matrix, kAttentionLayers> projected_exp_t;
   std::array<bool, kAttentionLayers> exp_exact{};
+  // The SIMD kernels never form u_l = u_0 + V (p_0 + ... + p_(l-1)) (see attend): W_Q^l V [k, 196] for l >= 1
+  // (entry 0 stays empty) and W_u V [4, 196] turn the V-sized products per layer into these smaller ones.
+  std::array<Matrix, kAttentionLayers> query_image;
+  Matrix answer_image;
   void resize(const ModelDims& dims);
 };
 
@@ -203,10 +215,11 @@ struct Scratch {
   Vector u, q, v;         // attention query [d], W_Q u + b_Q [k], attended image vector [d]
   Vector exp_q;           // e^(2q) [k]
   Vector scores;          // [196]
+  Vector attention_sum;   // SIMD kernels: p_0 + ... + p_l of the layers attended so far [196] (see attend)
   Vector logits;          // [4]
   Matrix hidden;          // h of every region [k, 196], kept only for a context term (else empty)
   Matrix context_dots;    // C h [K*K, 196]: each window offset's weights against each region's h
-  Matrix dots;            // SIMD kernels: [kRegionStride, 1 + K*K], column 0 W_P h_j, column 1 + o C_o h_j
+  Matrix dots;            // SIMD kernels: [kRegionStride, K*K], column r = score_rows row r times h_j
   void resize(const ModelDims& dims);
 };
 
@@ -217,13 +230,15 @@ void encode_frame(const Weights& w, const float* features, FrameFeatures& out) n
 // float, in s.u (the first attention layer's query u0 = R).
 void run_lstm(const Weights& w, const std::int32_t* ids, int count, Scratch& s) noexcept;
 
-// One attention layer: with u in s.u, writes the (border-filtered) distribution over the regions to
-// `attention` and replaces s.u by v + u.
+// One attention layer (call for layers 0, 1, ... in order, after run_lstm): writes the (border-filtered)
+// distribution over the regions to `attention`. The query is u_l = u_0 + V (p_0 + ... + p_(l-1)) (u_0 = R, the
+// paper's v + u per layer). The portable kernel keeps u_l in s.u; the SIMD kernels leave u_0 there and keep the sum
+// of the p in s.attention_sum, reading W_Q^l V and W_u V from the frame instead of V (half the bytes per layer).
 void attend(const Weights& w, const FrameFeatures& frame, int layer, int border, float* attention,
             Scratch& s) noexcept;
 
-// softmax(W_u u + b_u) into probabilities[4].
-void answer(const Weights& w, Scratch& s, float* probabilities) noexcept;
+// softmax(W_u u + b_u) into probabilities[4], u the query after the last layer.
+void answer(const Weights& w, const FrameFeatures& frame, Scratch& s, float* probabilities) noexcept;
 
 // Numerically stable softmax of n values, in place.
 void softmax(float* values, int n) noexcept;
