@@ -1,7 +1,9 @@
 // Reading the dataset layout of docs/dataset-format.md; the Python twin is tools/train/dataset.py.
 #include "dataset.h"
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -308,14 +310,16 @@ float half_to_float(std::uint16_t h) noexcept {
 std::string cache_base(const std::string& dir, const std::string& tag) { return dir + "/features/" + tag; }
 
 std::vector<std::string> cache_tags(const std::string& dir) {
+  // Every DIR/features/<tag>.json: the tags name backend, precision and, for some, the convolution algorithm
+  // (onednn-fp32-winograd), so they are read from the directory rather than spelled out here.
   std::vector<std::string> tags;
-  std::ifstream probe;
-  // No <filesystem> walk needed: the tags are backend-precision pairs, a small fixed set.
-  for (const char* b : {"opencv", "onednn"})
-    for (const char* p : {"fp32", "bf16", "int8"}) {
-      const std::string tag = std::string(b) + "-" + p;
-      if (is_file(cache_base(dir, tag) + ".json")) tags.push_back(tag);
-    }
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(dir + "/features", error)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() > 5 && name.compare(name.size() - 5, 5, ".json") == 0 && is_file(entry.path().string()))
+      tags.push_back(name.substr(0, name.size() - 5));
+  }
+  std::sort(tags.begin(), tags.end());
   return tags;
 }
 

@@ -10,5 +10,6 @@ set_tests_properties(eval_fresh_frames PROPERTIES LABELS parity TIMEOUT 600)
 # neutral reminders, on the committed frames plus one frame labelled as an intent case.
 add_test(NAME eval_ablation
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_ablation.py $<TARGET_FILE:h2rat_eval>
+                 $<TARGET_FILE:h2rat_extract>
          WORKING_DIRECTORY ${H2RAT_SOURCE_DIR})
 set_tests_properties(eval_ablation PROPERTIES LABELS parity TIMEOUT 900)

@@ -7,7 +7,10 @@ same on every run with the same seed. "peak_in_human_region" is checked on two t
 between them (two regions, and every other one): each pair's most attended region lies in exactly one of
 them, so the two shares add up to 1.
 
-    test_ablation.py H2RAT_EVAL    (run from the source root; needs the trunk and the shipped model)
+    test_ablation.py H2RAT_EVAL H2RAT_EXTRACT    (run from the source root; needs the trunk and the shipped model)
+
+The frames are encoded once (h2rat_extract) and every run reads that cache: the trunk is the slow part, and
+under the sanitizers six encodings of the same frames took longer than the test's limit.
 """
 import json
 import os
@@ -76,15 +79,21 @@ def evaluate(evaluator, data, reminders, *extra):
     return json.loads(r.stdout)
 
 
+def extract(extractor, data):
+    r = subprocess.run([extractor, data], capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, (extractor, r.stderr[-2000:])
+
+
 def close(a, b):
     return abs(a - b) < 1e-9
 
 
 def main():
-    evaluator = sys.argv[1]
+    evaluator, extractor = sys.argv[1], sys.argv[2]
     with tempfile.TemporaryDirectory(prefix="h2rat-ablation-") as tmp:
         data = os.path.join(tmp, "data")
         write_dataset(data)
+        extract(extractor, data)
         own_tsv, stop_tsv = os.path.join(tmp, "own.tsv"), os.path.join(tmp, "stop.tsv")
         write_reminders(own_tsv)
         write_reminders(stop_tsv, neutral=True)
@@ -94,6 +103,9 @@ def main():
         ablated = evaluate(evaluator, data, own_tsv, "--ablate")
         again = evaluate(evaluator, data, own_tsv, "--ablate")
         assert "ablation" not in plain, "--ablate is off by default"
+        # With no --features, the cache just made is found and read, whatever its tag (some name the algorithm).
+        tags = [n[:-5] for n in os.listdir(os.path.join(data, "features")) if n.endswith(".json")]
+        assert len(tags) == 1 and plain["features"].startswith(f"cache {tags[0]} "), (tags, plain["features"])
         ab = ablated["ablation"]
         pairs = sum(len(t) for t in REMINDERS.values())
         for wording in ("own", "neutral", "shuffled"):
@@ -117,6 +129,7 @@ def main():
         # The most attended region is in H (two regions) or in its complement, never both, never neither.
         rest = os.path.join(tmp, "rest")
         write_dataset(rest, [0.0 if x else 1.0 for x in two_regions()])
+        shutil.copytree(os.path.join(data, "features"), os.path.join(rest, "features"))  # same ids, same frames
         complement = evaluate(evaluator, rest, own_tsv, "--ablate")["ablation"]
         for group in ("own", "neutral"):
             p, q = ab[group]["peak_in_human_region"], complement[group]["peak_in_human_region"]
