@@ -362,5 +362,42 @@ class CalibrationTest(unittest.TestCase):
         self.assertLess(min(a for T, _, a in table if T != 2.0), 1.0)
 
 
+class ProbeAttributesTest(unittest.TestCase):
+    """tools/train/probe_attributes.py: the colour descriptor on a drawn frame, and the probe on separable and
+    on label-free data."""
+
+    def test_descriptor_reads_the_colour_of_each_region(self):
+        import cv2
+        import probe_attributes as probe
+        image = np.full((448, 448, 3), 128, np.uint8)        # mid grey everywhere
+        image[0:32, 32:64] = (0, 0, 255)                      # region 1: pure red (BGR)
+        image[32:64, 0:32] = (0, 255, 255)                    # region 14: yellow
+        image[64:80, 64:96] = (255, 255, 255)                 # region 30: half white, half grey
+        path = os.path.join(tempfile.mkdtemp(prefix="h2rat_probe_"), "f.png")
+        cv2.imwrite(path, image)
+        d = probe.colour_descriptor(path)
+        shutil.rmtree(os.path.dirname(path))
+        self.assertEqual(d.shape, (196, probe.HUE_BINS + 4))
+        self.assertAlmostEqual(float(d[1, 0]), 1.0)            # red: hue 0, the first bin
+        self.assertAlmostEqual(float(d[1, probe.HUE_BINS + 3]), 1.0)  # and strongly saturated
+        self.assertAlmostEqual(float(d[14, 3]), 1.0)           # yellow: OpenCV hue 30, the fourth bin of 10
+        self.assertAlmostEqual(float(d[30, probe.HUE_BINS]), 0.5)      # white share
+        self.assertAlmostEqual(float(d[30, probe.HUE_BINS + 2]), 0.5)  # grey share
+        self.assertAlmostEqual(float(d[0, probe.HUE_BINS + 2]), 1.0)
+        np.testing.assert_allclose(d[:, :probe.HUE_BINS + 3].sum(1), 1.0, atol=1e-6)  # shares of every pixel
+
+    def test_ridge_separates_what_is_separable_and_nothing_else(self):
+        import probe_attributes as probe
+        rng = np.random.default_rng(3)
+        labels = ["red", "blue", "green"]
+        y = [labels[i % 3] for i in range(300)]
+        x = rng.normal(size=(300, 20))
+        informative = x.copy()
+        for i, t in enumerate(y):
+            informative[i, labels.index(t)] += 4.0
+        self.assertGreater(probe.ridge_accuracy(informative[:200], y[:200], informative[200:], y[200:]), 0.95)
+        self.assertLess(probe.ridge_accuracy(x[:200], y[:200], x[200:], y[200:]), 0.55)
+
+
 if __name__ == "__main__":
     unittest.main()

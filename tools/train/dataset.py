@@ -220,7 +220,7 @@ def is_intent_case(case_id: str) -> bool:
     return len(case_id) >= 3 and case_id[2] == "I"
 
 
-def _intent_truth(directory: str, sample: Sample) -> dict:
+def intent_truth(directory: str, sample: Sample) -> dict:
     if sample.truth is None:
         raise DatasetError(f"sample {sample.id}: an intent case needs a truth file with 'candidates'")
     path = os.path.join(directory, sample.truth)
@@ -255,7 +255,7 @@ def resolve_pairs(directory: str, samples: Sequence[Sample], per_sample: int = D
             pairs += [(s.id, "tsv-case", pool[i]) for i in chosen]
         elif is_intent_case(s.case):
             rng = random.Random(f"h2rat-pairs:{seed}:{s.id}")
-            truth = _intent_truth(directory, s)
+            truth = intent_truth(directory, s)
             pairs += [(s.id, "intent-generator", r) for r in _intent_generator().intent_reminders(truth, rng, per_sample)]
         else:
             if generator is None:
