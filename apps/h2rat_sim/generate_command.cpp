@@ -1,7 +1,7 @@
 // h2rat_sim generate --out DIR --per-case N --seed S [--workers 2] [--with-intent] [--case ID ...]
 // Writes a dataset in docs/dataset-format.md's layout: frames/<id>.png, truth/<id>.json, index.jsonl.
 // With --with-intent (or an intent case named by --case) also the intent cases: one frame per (case, seed)
-// and one sample per candidate the robot is not going for, each with its own truth (<id>-i<K>), all sharing
+// and one sample per candidate the robot is not going for and the frame shows, each with its own truth (<id>-i<K>), all sharing
 // the frame; truth/<id>.intents lists them and marks the job complete.
 // Sample k of every case uses scene seed S + k; the split is by that seed (odd k: test), never by frame.
 // Worker processes (fork, each with its own OSMesa context and worlds) take the next unclaimed sample from a
@@ -112,15 +112,18 @@ JobCounter* make_shared_counter() {
   return p == MAP_FAILED ? nullptr : new (p) JobCounter;
 }
 
-// An intent job's samples: the case run once per candidate the robot is not going for (the same physics, so
-// the same frame, which is checked), each truth written, then the .intents list that completes the job.
+// An intent job's samples: the case run once per candidate the robot is not going for and the frame shows
+// (the same physics, so the same frame, which is checked), each truth written, then the .intents list that
+// completes the job. A candidate the frame does not show (hidden behind the arm: no pixel, an empty map) gets
+// no sample: there is nowhere to look, and a training pair with an empty truth has no attention target.
 void write_intent_samples(const fs::path& dir, const Job& j, const cases::Sample& first,
                           render::OffscreenRenderer& renderer) {
-  const int n = static_cast<int>(first.truth_json["candidates"].size());
+  const nlohmann::json& candidates = first.truth_json["candidates"];
+  const int n = static_cast<int>(candidates.size());
   const int robot = first.truth_json["robot_target"];
   std::string list;
   for (int k = 0; k < n; ++k) {
-    if (k == robot) continue;
+    if (k == robot || candidates[static_cast<size_t>(k)].value("target_pixels", 0) == 0) continue;
     cases::SampleOptions o;
     o.intent = std::to_string(k);
     cases::Sample s = cases::make_sample(*j.info, j.seed, renderer, o);
@@ -302,7 +305,7 @@ void add_generate(CLI::App& app, int& exit_code) {
   cmd->add_option("--case", args->only, "only these cases (repeatable; an intent case too)");
   cmd->add_flag("--with-intent", args->with_intent,
                 "also the intent cases (K-I1 K-I2 F-I1 F-I2): one frame per seed, one sample per candidate the "
-                "robot is not going for");
+                "robot is not going for and the frame shows");
   cmd->callback([args, &exit_code] { exit_code = run_generate(*args); });
 }
 

@@ -38,13 +38,27 @@ def main():
             truths = [json.load(open(os.path.join(out, e["truth"]))) for e in samples]
             first = truths[0]
             n, robot = len(first["candidates"]), first["robot_target"]
-            assert sorted(t["intended"] for t in truths) == [k for k in range(n) if k != robot], (frame, n, robot)
+            shown = [k for k in range(n) if k != robot and first["candidates"][k]["target_pixels"] > 0]
+            assert sorted(t["intended"] for t in truths) == shown, (frame, n, robot)
+            for t in truths:
+                assert sum(t["attention"]) > 0, (frame, t["intended"])  # never an empty truth to train on
             for e, t in zip(samples, truths):
                 assert e["id"].endswith(f"-i{t['intended']}"), e["id"]
                 assert t["attention"] == t["candidates"][t["intended"]]["attention"]
                 assert t["candidates"] == first["candidates"] and t["robot_target"] == robot
                 assert e["split"] == ("test" if (e["seed"] - 1000) % 2 == 1 else "train")
         assert {c for c, _ in frames} == set(INTENT) | {"K-A1"}, sorted(frames)
+        # K-I1 on seed 1350: the arm hides the mug (an empty map), which must get no sample.
+        hidden = os.path.join(tmp, "hidden")
+        r = subprocess.run([sim, "generate", "--out", hidden, "--per-case", "1", "--seed", "1350", "--case", "K-I1"],
+                           capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stderr[-2000:]
+        hidden_index = [json.loads(line) for line in open(os.path.join(hidden, "index.jsonl"))]
+        hidden_truths = [json.load(open(os.path.join(hidden, e["truth"]))) for e in hidden_index]
+        unseen = [k for k, c in enumerate(hidden_truths[0]["candidates"]) if c["target_pixels"] == 0]
+        assert unseen, "K-I1 seed 1350 no longer hides a candidate: pick another seed for this check"
+        assert not set(unseen) & {t["intended"] for t in hidden_truths}, (unseen, [t["intended"] for t in hidden_truths])
+        assert len(hidden_index) == len(hidden_truths[0]["candidates"]) - 1 - len(unseen), hidden_index
 
         r = subprocess.run(["/usr/bin/python3", "tools/train/make_pairs.py", out, "--per-sample", "12"],
                            capture_output=True, text=True, timeout=300)
