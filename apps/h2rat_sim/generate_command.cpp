@@ -1,8 +1,8 @@
 // h2rat_sim generate --out DIR --per-case N --seed S [--workers 2] [--with-intent] [--case ID ...]
 // Writes a dataset in docs/dataset-format.md's layout: frames/<id>.png, truth/<id>.json, index.jsonl.
 // With --with-intent (or an intent case named by --case) also the intent cases: one frame per (case, seed)
-// and one sample per candidate the robot is not going for and the frame shows, each with its own truth (<id>-i<K>), all sharing
-// the frame; truth/<id>.intents lists them and marks the job complete.
+// and one sample per candidate the robot is not going for and the frame shows, each with its own truth
+// (<id>-i<K>), all sharing the frame; truth/<id>.intents lists them and marks the job complete.
 // Sample k of every case uses scene seed S + k; the split is by that seed (odd k: test), never by frame.
 // Worker processes (fork, each with its own OSMesa context and worlds) take the next unclaimed sample from a
 // counter in shared memory: the cases' costs differ, and a fixed share (every W-th sample) gave one worker all
