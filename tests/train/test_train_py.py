@@ -399,5 +399,35 @@ class ProbeAttributesTest(unittest.TestCase):
         self.assertLess(probe.ridge_accuracy(x[:200], y[:200], x[200:], y[200:]), 0.55)
 
 
+class IntentPairsTest(TempDir):
+    """resolve_pairs(per_intent_sample=N): N generator reminders for each intent sample, the others as before."""
+
+    def test_intent_samples_get_their_own_count(self):
+        os.makedirs(os.path.join(self.dir, "truth"))
+        attention = [0.0] * 196
+        attention[90] = 1.0
+        candidates = [{"entity": e, "kind": k, "colour": c, "position": p, "description": None, "attention": attention,
+                       "target_pixels": 100}
+                      for e, k, c, p in (("water_cup", "cup", "yellow", "right"), ("mug", "mug", "red", "middle"),
+                                         ("glass", "glass", "blue", "left"))]
+        truth = {"case": "K-I1", "type": "wrong_region", "attention": attention, "candidates": candidates,
+                 "intended": 1, "robot_target": 0, "boxes": [], "objects": []}
+        with open(os.path.join(self.dir, "truth", "K-I1-1-i1.json"), "w") as f:
+            json.dump(truth, f)
+        self.write("index.jsonl", sample_line("K-A1-1") + "\n" + json.dumps(
+            {"id": "K-I1-1-i1", "case": "K-I1", "type": "wrong_region", "split": "train", "seed": 1,
+             "frame": "frames/K-I1-1.png", "truth": "truth/K-I1-1-i1.json"}) + "\n")
+        samples = dataset.load_index(self.dir)
+        base = dataset.resolve_pairs(self.dir, samples, per_sample=2, seed=5)
+        more = dataset.resolve_pairs(self.dir, samples, per_sample=2, seed=5, per_intent_sample=6)
+        count = lambda pairs, sid: sum(1 for p in pairs if p[0] == sid)
+        self.assertEqual((count(base, "K-A1-1"), count(base, "K-I1-1-i1")), (2, 2))
+        self.assertEqual((count(more, "K-A1-1"), count(more, "K-I1-1-i1")), (2, 6))
+        self.assertEqual([p for p in more if p[0] == "K-A1-1"], [p for p in base if p[0] == "K-A1-1"])
+        self.assertTrue(all(src == "intent-generator" for sid, src, _ in more if sid == "K-I1-1-i1"))
+        with self.assertRaises(ValueError):
+            dataset.resolve_pairs(self.dir, samples, per_sample=2, per_intent_sample=0)
+
+
 if __name__ == "__main__":
     unittest.main()

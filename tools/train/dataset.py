@@ -235,10 +235,13 @@ def intent_truth(directory: str, sample: Sample) -> dict:
 
 
 def resolve_pairs(directory: str, samples: Sequence[Sample], per_sample: int = DEFAULT_PER_SAMPLE,
-                  seed: int = DEFAULT_PAIR_SEED) -> List[Tuple[str, str, str]]:
-    """The reminder-frame pairs of docs/dataset-format.md, rule by rule; deterministic for (data, seed)."""
-    if per_sample < 1:
-        raise ValueError("per_sample must be >= 1")
+                  seed: int = DEFAULT_PAIR_SEED, per_intent_sample: Optional[int] = None) -> List[Tuple[str, str, str]]:
+    """The reminder-frame pairs of docs/dataset-format.md, rule by rule; deterministic for (data, seed).
+    per_intent_sample (default per_sample): the generator's reminders for an intent sample, where more
+    wordings per candidate are what teaches the words to steer."""
+    per_intent_sample = per_sample if per_intent_sample is None else per_intent_sample
+    if per_sample < 1 or per_intent_sample < 1:
+        raise ValueError("per_sample and per_intent_sample must be >= 1")
     tsv_path = os.path.join(directory, "reminders.tsv")
     table = read_reminders_tsv(tsv_path) if os.path.isfile(tsv_path) else {}
     generator = None
@@ -256,7 +259,8 @@ def resolve_pairs(directory: str, samples: Sequence[Sample], per_sample: int = D
         elif is_intent_case(s.case):
             rng = random.Random(f"h2rat-pairs:{seed}:{s.id}")
             truth = intent_truth(directory, s)
-            pairs += [(s.id, "intent-generator", r) for r in _intent_generator().intent_reminders(truth, rng, per_sample)]
+            pairs += [(s.id, "intent-generator", r)
+                      for r in _intent_generator().intent_reminders(truth, rng, per_intent_sample)]
         else:
             if generator is None:
                 generator = _generator()

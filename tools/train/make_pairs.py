@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Resolves the reminder-frame pairs of a dataset directory into DIR/pairs.tsv (docs/dataset-format.md).
 
-    /usr/bin/python3 tools/train/make_pairs.py DIR [--per-sample 2] [--seed 1] [--force]
+    /usr/bin/python3 tools/train/make_pairs.py DIR [--per-sample 2] [--per-intent-sample N] [--seed 1] [--force]
 
 The trainer and h2rat_eval call this when pairs.tsv is missing; run it yourself to choose another count or
 seed. Exit status 2 with a message on bad data."""
@@ -18,6 +18,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("directory")
     ap.add_argument("--per-sample", type=int, default=dataset.DEFAULT_PER_SAMPLE)
+    ap.add_argument("--per-intent-sample", type=int, default=None,
+                    help="generator reminders per intent sample (default: --per-sample)")
     ap.add_argument("--seed", type=int, default=dataset.DEFAULT_PAIR_SEED)
     ap.add_argument("--force", action="store_true", help="rewrite pairs.tsv even if it exists")
     args = ap.parse_args(argv)
@@ -28,7 +30,7 @@ def main(argv=None):
             pairs = dataset.read_pairs(path, samples)
             print(f"{path}: {len(pairs)} pairs already resolved (use --force to redo)")
             return 0
-        pairs = dataset.resolve_pairs(args.directory, samples, args.per_sample, args.seed)
+        pairs = dataset.resolve_pairs(args.directory, samples, args.per_sample, args.seed, args.per_intent_sample)
         dataset.write_pairs(path, pairs)
     except (dataset.DatasetError, ValueError, OSError) as e:
         print(f"make_pairs: {e}", file=sys.stderr)
