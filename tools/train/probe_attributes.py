@@ -18,8 +18,9 @@ and position. Chance is the share of the most common label among the test candid
 as "the yellow one" can only steer the attention to a candidate whose features differ in yellowness; when
 pool5 does not, no training of the head will, and the fix lies in what the head is given.
 
-TRAIN_DIR and TEST_DIR may be the same directory (split train against split test) or two directories cut by
-tools/train/subset_dataset.py (each with its own cache). Exit status 2 with a message on bad data.
+The probe is fitted on TRAIN_DIR's split-train samples and scored on TEST_DIR's split-test ones: the same
+directory, or two cut by tools/train/subset_dataset.py (each with its own cache). Exit status 2 with a
+message on bad data.
 """
 import argparse
 import collections
@@ -64,8 +65,7 @@ def colour_descriptor(path):
 
 def candidates(directory, split, tag):
     """(case, attributes, pool5 vector, colour vector) of every candidate of the split's intent frames."""
-    samples = [s for s in dataset.load_index(directory)
-               if dataset.is_intent_case(s.case) and (split is None or s.split == split)]
+    samples = [s for s in dataset.load_index(directory) if dataset.is_intent_case(s.case) and s.split == split]
     cache = dataset.FeatureCache.open(directory, tag)
     out, seen = [], set()
     for s in samples:
@@ -123,10 +123,9 @@ def main(argv=None):
     ap.add_argument("--features", help="feature cache tag (default: the only one there)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
-    same = os.path.abspath(args.train_dir) == os.path.abspath(args.test_dir)
     try:
-        train = candidates(args.train_dir, "train" if same else None, args.features)
-        test = candidates(args.test_dir, "test" if same else None, args.features)
+        train = candidates(args.train_dir, "train", args.features)
+        test = candidates(args.test_dir, "test", args.features)
     except (dataset.DatasetError, OSError, KeyError, ValueError) as e:
         print(f"probe_attributes: {e}", file=sys.stderr)
         return 2
